@@ -1,0 +1,1 @@
+"""Network: admittance matrix and power flow."""
