@@ -1,0 +1,204 @@
+"""The model contract.
+
+Every dynamic device family is a subclass of :class:`Model`. One object holds *all* instances
+of that model in a case, and its equations are numpy code vectorised over the instances.
+
+The contract (the assembly in :mod:`vscdyn.sim.system` relies on each rule):
+
+1. **Named variables.** ``states`` (differential), ``algebs`` (own algebraic variables) and
+   ``links`` (variables owned by somebody else: a bus voltage, a machine's field voltage) are
+   tuples of names. Equations read them by name through a :class:`VarView`
+   (``v.delta``, ``v.vr``), never by position.
+2. **Addresses.** A variable's global address is ``"<kind>.<instance name>.<var>"``, e.g.
+   ``gen.1_1.delta`` or ``bus.8.vr``. ``link_addresses`` maps each link to an address template
+   filled from the instance's attributes (``"bus.{bus}.vr"``).
+3. **Residual.** :meth:`Model.residual` returns a dict keyed by variable name:
+   for a state ``s`` the right-hand side ``f_s`` of ``T_s * ds/dt = f_s``; for an own algebraic
+   variable ``a`` the residual ``g_a`` of ``0 = g_a``; for a link ``l`` an *additive contribution*
+   to the equation that owns ``l`` (a current injected into a bus, a field voltage delivered to
+   a machine). Absent keys are zero. It must be valid for arrays of any trailing shape, so that
+   outputs can be evaluated over a whole trajectory at once.
+4. **Mass.** :meth:`Model.mass` gives ``T_s`` per state (default 1). ``T_s = 0`` turns the state
+   into an algebraic variable (a lag with zero time constant becomes its input).
+5. **Non-windup limits.** ``nonwindup`` maps a state to ``(lower, upper)`` parameter names; the
+   assembly stops the state at its limit (derivative zeroed while pushing outward, state clipped
+   after each step).
+6. **Initialisation.** :meth:`Model.init` is called in ``init_order`` order (sources and machines
+   first, then exciters, stabilisers, governors, converters), after the power flow. It reads the
+   values of its links from ``z`` (already set by the network and earlier models) and writes its
+   own states and algebraic variables so that every residual is zero; it may set parameters
+   (e.g. a voltage reference) for that purpose.
+7. **Jacobian.** By default the assembly builds the model's Jacobian by finite differences over
+   its local variables, vectorised over the instances (instances are independent, so one
+   perturbation per local variable gives every instance's column). A model may override
+   :meth:`Model.jacobian` with an analytic one; tests compare the two.
+8. **Outputs.** :meth:`Model.outputs` returns named series (``p``, ``q``, ``w``...) computed from
+   the variables; published as ``"<kind>.<name>.<quantity>"``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from ..errors import CaseError
+
+
+@dataclass(frozen=True)
+class Param:
+    """A model parameter: name, default (None = required), unit and description."""
+
+    name: str
+    default: float | None = None
+    unit: str = "pu"
+    description: str = ""
+    positive: bool = False  # must be > 0
+    nonnegative: bool = False  # must be >= 0
+
+
+class VarView:
+    """Attribute access to named rows of an array: ``v.delta`` is ``u[k]`` for ``delta``."""
+
+    __slots__ = ("_u", "_pos")
+
+    def __init__(self, u: np.ndarray, pos: dict[str, int]):
+        object.__setattr__(self, "_u", u)
+        object.__setattr__(self, "_pos", pos)
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        try:
+            return self._u[self._pos[name]]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        self._u[self._pos[name]] = value
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self._u[self._pos[name]]
+
+
+class ParamView:
+    """Parameters of all instances, as attribute-accessible arrays."""
+
+    def __init__(self, values: dict[str, np.ndarray]):
+        self.__dict__.update(values)
+
+    def as_dict(self) -> dict[str, np.ndarray]:
+        return dict(self.__dict__)
+
+
+class Model:
+    """Base class of all device models; see the module docstring for the contract."""
+
+    name: ClassVar[str] = ""  # model name, e.g. "GENROU"
+    kind: ClassVar[str] = ""  # address prefix, e.g. "gen"
+    family: ClassVar[str] = ""  # machine, exciter, governor, pss, load, source, converter
+    init_order: ClassVar[int] = 50
+    states: ClassVar[tuple[str, ...]] = ()
+    algebs: ClassVar[tuple[str, ...]] = ()
+    links: ClassVar[tuple[str, ...]] = ()
+    link_addresses: ClassVar[dict[str, str]] = {}
+    params: ClassVar[tuple[Param, ...]] = ()
+    nonwindup: ClassVar[dict[str, tuple[str, str]]] = {}
+    #: series names published by :meth:`outputs`, for documentation and CSV column order
+    output_names: ClassVar[tuple[str, ...]] = ()
+
+    def __init__(self, names: list[str], values: list[dict[str, Any]],
+                 attrs: list[dict[str, str]] | None = None, source: str | None = None):
+        """``names``: instance names; ``values``: parameter dicts; ``attrs``: the strings the
+        link templates use (``bus``, ``gen``...)."""
+        self.names = list(names)
+        self.n = len(self.names)
+        self.attrs = attrs or [{} for _ in names]
+        self.source = source
+        known = {p.name for p in self.params}
+        cols: dict[str, np.ndarray] = {}
+        for p in self.params:
+            col = np.empty(self.n)
+            for i, vals in enumerate(values):
+                x = vals.get(p.name, p.default)
+                if x is None:
+                    raise CaseError(
+                        f"{self.name} {self.names[i]!r}: parameter {p.name!r} is required "
+                        f"({p.description})", source)
+                try:
+                    col[i] = float(x)
+                except (TypeError, ValueError):
+                    raise CaseError(f"{self.name} {self.names[i]!r}: parameter {p.name!r} must "
+                                    f"be a number, got {x!r}", source) from None
+                if p.positive and not col[i] > 0:
+                    raise CaseError(f"{self.name} {self.names[i]!r}: parameter {p.name!r} must "
+                                    f"be positive, got {col[i]}", source)
+                if p.nonnegative and not col[i] >= 0:
+                    raise CaseError(f"{self.name} {self.names[i]!r}: parameter {p.name!r} must "
+                                    f"be non-negative, got {col[i]}", source)
+            cols[p.name] = col
+        for i, vals in enumerate(values):
+            unknown = set(vals) - known
+            if unknown:
+                raise CaseError(
+                    f"{self.name} {self.names[i]!r}: unknown parameter(s) {sorted(unknown)}; "
+                    f"known: {sorted(known)}", source)
+        self.p = ParamView(cols)
+        self.check()
+
+    # ---------------------------------------------------------------- contract
+    @classmethod
+    def local_names(cls) -> tuple[str, ...]:
+        return cls.states + cls.algebs + cls.links
+
+    def check(self) -> None:
+        """Extra parameter checks (override); raise CaseError naming the instance."""
+
+    def mass(self) -> dict[str, np.ndarray]:
+        """``T_s`` of each state (default 1); 0 makes a state algebraic."""
+        return {}
+
+    def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:  # pragma: no cover
+        raise NotImplementedError
+
+    def init(self, v: VarView, ctx: InitContext) -> None:  # pragma: no cover
+        raise NotImplementedError
+
+    def outputs(self, v: VarView) -> dict[str, np.ndarray]:
+        return {}
+
+    def address(self, i: int, var: str) -> str:
+        if var in self.link_addresses:
+            return self.link_addresses[var].format(**self.attrs[i])
+        return f"{self.kind}.{self.names[i]}.{var}"
+
+    # helpers for models
+    def fail(self, i: int | np.ndarray, message: str) -> CaseError:
+        if isinstance(i, np.ndarray):
+            idx = np.flatnonzero(i)
+            names = ", ".join(self.names[k] for k in idx[:5])
+        else:
+            names = self.names[i]
+        return CaseError(f"{self.name} {names}: {message}", self.source)
+
+
+@dataclass
+class InitContext:
+    """What a model's :meth:`Model.init` may use besides its links' values.
+
+    ``s_gen``: complex power (pu on the system base) injected by each generator in the power flow,
+    keyed by generator name. ``base_mva`` and ``w_b`` (rad/s) are the system constants.
+    """
+
+    s_gen: dict[str, complex]
+    base_mva: float
+    w_b: float
+    freq_hz: float
+
+
+MODEL_REGISTRY: dict[str, type[Model]] = {}
+
+
+def register(cls: type[Model]) -> type[Model]:
+    """Class decorator: add a model to the registry under its ``name``."""
+    MODEL_REGISTRY[cls.name.upper()] = cls
+    return cls

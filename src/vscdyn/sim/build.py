@@ -1,0 +1,164 @@
+"""From a case and its power flow to an initialised :class:`~vscdyn.sim.system.System`.
+
+Steps: group the dynamic records by model, create one model object per model with all its
+instances, build the admittance matrix with the loads as constant impedances at their
+power-flow voltages, set the bus voltages from the power flow, initialise each model in
+``init_order`` and check that every residual is zero.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..case.data import Case
+from ..errors import CaseError, InitializationError, UnsupportedModelError
+from ..models import MODEL_REGISTRY
+from ..models.base import InitContext, Model, VarView
+from ..network.ybus import build_ybus
+from .system import System
+
+MACHINE_FAMILIES = ("machine", "source")
+
+
+@dataclass
+class Built:
+    system: System
+    z0: np.ndarray
+    case: Case
+    pf: Any
+    y_load: np.ndarray  # constant-impedance load admittance per bus (pu)
+
+
+def pf_generator_power(pf: Any, case: Case) -> dict[str, complex]:
+    """Generator complex powers (pu on the system base) from a power-flow result."""
+    out: dict[str, complex] = {}
+    gens = [g for g in case.generators if g.status]
+    p = getattr(pf, "p_mw", None)
+    q = getattr(pf, "q_mvar", None)
+    for k, g in enumerate(gens):
+        if isinstance(p, dict):
+            pv, qv = p[g.name], q[g.name]
+        else:
+            allg = [x.name for x in case.generators]
+            j = allg.index(g.name) if len(p) == len(allg) else k
+            pv, qv = p[j], q[j]
+        out[g.name] = complex(pv, qv) / case.base_mva
+    return out
+
+
+def load_admittance(case: Case, V: np.ndarray) -> np.ndarray:
+    """Loads converted to constant admittance at their power-flow voltage (pu per bus).
+
+    The constant-power, constant-current and constant-admittance parts of a PSS/E load are all
+    converted: ``y = conj(S(|V|)) / |V|^2`` with ``S(|V|)`` the load's power at that voltage.
+    """
+    pos = {b.name: i for i, b in enumerate(case.buses)}
+    y = np.zeros(len(case.buses), dtype=complex)
+    for ld in case.loads:
+        if not ld.status:
+            continue
+        k = pos[ld.bus]
+        vm = abs(V[k])
+        s = (complex(ld.p_mw, ld.q_mvar) + complex(ld.ip_mw, ld.iq_mvar) * vm
+             + complex(ld.yp_mw, ld.yq_mvar) * vm**2) / case.base_mva
+        y[k] += np.conj(s) / vm**2
+    return y
+
+
+def make_models(case: Case, default_machine: str | None = None) -> list[Model]:
+    """One model object per model name, holding every instance of that model in the case."""
+    gens = {g.name: g for g in case.generators if g.status}
+    grouped: dict[str, list] = defaultdict(list)
+    unsupported = []
+    has_machine: set[str] = set()
+    for rec in case.dynamics:
+        cls = MODEL_REGISTRY.get(rec.model.upper())
+        if cls is None:
+            unsupported.append(rec)
+            continue
+        if cls.family in MACHINE_FAMILIES:
+            has_machine.add(rec.target)
+        grouped[rec.model.upper()].append(rec)
+    if unsupported:
+        lines = [f"  {r.model} for {r.target}" + (f" ({r.source}:{r.line})" if r.line else "")
+                 for r in unsupported]
+        raise UnsupportedModelError(
+            "dynamic records of unsupported models:\n" + "\n".join(lines)
+            + f"\nsupported: {', '.join(sorted(MODEL_REGISTRY))}. Remove them or load the case"
+            " with ignore_unsupported=True (CLI: --ignore-unsupported)", case.source)
+    missing = [g for g in gens if g not in has_machine]
+    if missing:
+        if default_machine is None:
+            raise CaseError(
+                f"generator(s) {', '.join(missing)} have no machine model; add a dynamic record "
+                "(e.g. GENCLS, GENROU or INFBUS) or pass default_machine='INFBUS'", case.source)
+        for g in missing:
+            from ..case.data import DynRecord
+            grouped[default_machine.upper()].append(DynRecord(default_machine.upper(), g))
+    models: list[Model] = []
+    for name, recs in grouped.items():
+        cls = MODEL_REGISTRY[name]
+        names, values, attrs = [], [], []
+        for r in recs:
+            params = dict(r.params)
+            attr: dict[str, str] = {}
+            if r.target in gens:
+                g = gens[r.target]
+                attr = {"gen": g.name, "bus": g.bus}
+                known = {p.name for p in cls.params}
+                if cls.family == "machine":
+                    if "mbase" in known:
+                        params.setdefault("mbase", g.mbase)
+                    if "xd1" in known and cls.name == "GENCLS":
+                        params.setdefault("xd1", g.x_source)
+                    if "ra" in known:
+                        params.setdefault("ra", g.r_source)
+            elif cls.family not in MACHINE_FAMILIES and "bus" in r.params:
+                attr = {"bus": str(r.params.pop("bus"))}
+            else:
+                attr = {k: str(v) for k, v in params.pop("_attrs", {}).items()}
+                if not attr:
+                    raise CaseError(f"{r.model} record for {r.target!r}: no such generator",
+                                    r.source or case.source, r.line)
+            if "_attrs" in params:
+                attr.update({k: str(v) for k, v in params.pop("_attrs").items()})
+            names.append(r.target)
+            values.append(params)
+            attrs.append(attr)
+        models.append(cls(names, values, attrs, source=case.source))
+    models.sort(key=lambda m: m.init_order)
+    return models
+
+
+def build(case: Case, pf: Any, models: list[Model], init_tol: float = 1e-7) -> Built:
+    """Assemble and initialise; raise InitializationError naming the worst equation."""
+    V = np.asarray(pf.V, dtype=complex)
+    sysm = System([b.name for b in case.buses], models, case.base_mva, case.freq_hz)
+    y_load = load_admittance(case, V)
+    sysm.set_ybus(build_ybus(case, extra_shunt=y_load))
+    z = np.zeros(sysm.nz)
+    z[sysm.vr_idx] = V.real
+    z[sysm.vi_idx] = V.imag
+    w_b = 2 * np.pi * case.freq_hz
+    ctx = InitContext(pf_generator_power(pf, case), case.base_mva, w_b, case.freq_hz)
+    for b in sysm.blocks:
+        u = z[b.gidx]
+        b.model.init(VarView(u, b.pos), ctx)
+        own = b.gidx[: b.n_own]
+        z[own] = u[: b.n_own]
+    sysm.refresh_mass()
+    # limits were read at assembly; refresh after init (models may set them)
+    for b in sysm.blocks:
+        b.nw_rows = [(b.pos[st], getattr(b.model.p, lo), getattr(b.model.p, hi))
+                     for st, (lo, hi) in b.model.nonwindup.items()]
+    F = sysm.residual(z, 0.0)
+    name, val = sysm.worst(F)
+    if not np.isfinite(val) or val > init_tol:
+        raise InitializationError(
+            f"the initial point is not an equilibrium: residual {val:.3g} in the equation of "
+            f"{name}; the device cannot hold the power-flow operating point (limits?)")
+    return Built(sysm, z, case, pf, y_load)

@@ -1,0 +1,232 @@
+"""Implicit integrators for ``M z' = F(z, t)``.
+
+**TR-BDF2** (Bank et al. 1985; Hosea & Shampine 1996), the default: a trapezoidal stage to
+``t + gamma*h`` followed by a BDF2 stage to ``t + h``, with ``gamma = 2 - sqrt(2)``::
+
+    M (z_g - z_n)  = (gamma h / 2) (F(z_g) + F(z_n))
+    M (z_1 - [z_g - (1-gamma)^2 z_n] / (gamma (2-gamma))) = ((1-gamma)/(2-gamma)) h F(z_1)
+
+It is one-step (it restarts at events without a start-up procedure), second-order and
+L-stable: a fast mode (a converter current loop of a millisecond at a step of several ms) is
+damped, not left ringing as with the trapezoidal rule. With this ``gamma`` both stages have the
+same iteration matrix ``M - d h J`` (``d = gamma/2 = (1-gamma)/(2-gamma)``), so one sparse LU
+serves both. Rows with ``M = 0`` (algebraic equations) are solved as ``F = 0`` at each stage.
+
+**BE** (backward Euler) is kept for comparison and for the first-order check of the tests.
+
+Newton is *modified*: the LU of the iteration matrix is kept across steps while it converges
+quickly; it is refreshed when the contraction rate is poor, after ``max_age`` steps, at events,
+or when the step size changes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from ..errors import SimulationError
+from .system import System
+
+GAMMA = 2.0 - np.sqrt(2.0)
+D_TRBDF2 = GAMMA / 2.0
+
+
+@dataclass
+class Counters:
+    """Work counters (as scipy's ``nfev``, ``njev``, ``nlu``)."""
+
+    steps: int = 0
+    nfev: int = 0
+    njev: int = 0
+    nlu: int = 0
+    newton_iters: int = 0
+    rejected: int = 0
+
+    def as_dict(self) -> dict[str, int]:
+        return dict(self.__dict__)
+
+
+@dataclass
+class Newton:
+    """Modified Newton with a cached LU of ``M - d h J``."""
+
+    tol: float = 1e-8
+    max_iter: int = 12
+    max_age: int = 50
+    counters: Counters = field(default_factory=Counters)
+
+    def __post_init__(self) -> None:
+        self.lu = None
+        self.key: float | None = None
+        self.age = 0
+
+    def invalidate(self) -> None:
+        self.lu = None
+
+    def _factor(self, sys: System, z: np.ndarray, t: float, dh: float) -> None:
+        J = sys.jacobian(z, t)
+        self.counters.njev += 1
+        A = (sp.diags(sys.M) - dh * J).tocsc()
+        try:
+            self.lu = spla.splu(A)
+        except RuntimeError as exc:  # singular
+            raise SimulationError(
+                f"singular iteration matrix at t = {t:.6g} s ({exc}); an island without a "
+                "source, or a device whose equations do not determine its variables") from None
+        self.counters.nlu += 1
+        self.key = dh
+        self.age = 0
+
+    def solve(self, sys: System, z0: np.ndarray, t: float, dh: float,
+              resid) -> np.ndarray:
+        """Solve ``resid(z) = 0`` where ``resid`` has Jacobian ``M - dh J``."""
+        fresh = False
+        if self.lu is None or self.key is None or abs(self.key - dh) > 1e-12 * abs(dh) \
+                or self.age >= self.max_age:
+            self._factor(sys, z0, t, dh)
+            fresh = True
+        for attempt in range(2):
+            z = z0.copy()
+            prev = None
+            ok = False
+            for _it in range(self.max_iter):
+                R = resid(z)
+                self.counters.nfev += 1
+                self.counters.newton_iters += 1
+                if not np.all(np.isfinite(R)):
+                    break
+                dz = self.lu.solve(-R)
+                z += dz
+                nd = float(np.max(np.abs(dz))) if dz.size else 0.0
+                if nd <= self.tol:
+                    ok = True
+                    break
+                if prev is not None:
+                    rate = nd / prev
+                    if rate > 0.9:
+                        break
+                    if rate < 1.0 and rate / (1.0 - rate) * nd <= self.tol:
+                        ok = True
+                        break
+                prev = nd
+            if ok:
+                self.age += 1
+                return z
+            if fresh:
+                break
+            self._factor(sys, z0, t, dh)
+            fresh = True
+        F = resid(z)
+        name, val = sys.worst(F)
+        raise SimulationError(
+            f"Newton iteration did not converge at t = {t:.6g} s (largest residual {val:.3g} "
+            f"in the equation of {name}); try a smaller time step, or check the device "
+            "parameters and the operating point")
+
+
+class TRBDF2:
+    """Second-order, L-stable one-step method; see the module docstring."""
+
+    name = "trbdf2"
+    order = 2
+
+    def __init__(self, tol: float = 1e-8):
+        self.newton = Newton(tol=tol)
+        self.counters = self.newton.counters
+        self._zdot: np.ndarray | None = None
+
+    def reset(self) -> None:
+        """Forget the Jacobian and the predictor (after an event)."""
+        self.newton.invalidate()
+        self._zdot = None
+
+    def step(self, sys: System, t: float, z: np.ndarray, h: float) -> np.ndarray:
+        M = sys.M
+        diff = ~sys.is_alg
+        dh = D_TRBDF2 * h
+        Fn = sys.residual(z, t)
+        self.counters.nfev += 1
+        expl = np.where(diff, Fn, 0.0)
+        tg = t + GAMMA * h
+        zg0 = z if self._zdot is None else z + GAMMA * h * self._zdot
+
+        def r1(y: np.ndarray) -> np.ndarray:
+            return M * (y - z) - dh * (sys.residual(y, tg) + expl)
+
+        zg = self.newton.solve(sys, zg0, tg, dh, r1)
+        c1 = 1.0 / (GAMMA * (2.0 - GAMMA))
+        c0 = (1.0 - GAMMA) ** 2 * c1
+        base = c1 * zg - c0 * z
+        t1 = t + h
+        z10 = zg + (1.0 - GAMMA) * h * (zg - z) / (GAMMA * h)
+
+        def r2(y: np.ndarray) -> np.ndarray:
+            return M * (y - base) - dh * sys.residual(y, t1)
+
+        z1 = self.newton.solve(sys, z10, t1, dh, r2)
+        self._zdot = (z1 - z) / h
+        self.counters.steps += 1
+        return z1
+
+
+class BackwardEuler:
+    """First-order, L-stable; ``M (z_1 - z_n) = h F(z_1)``."""
+
+    name = "be"
+    order = 1
+
+    def __init__(self, tol: float = 1e-8):
+        self.newton = Newton(tol=tol)
+        self.counters = self.newton.counters
+        self._zdot: np.ndarray | None = None
+
+    def reset(self) -> None:
+        self.newton.invalidate()
+        self._zdot = None
+
+    def step(self, sys: System, t: float, z: np.ndarray, h: float) -> np.ndarray:
+        M = sys.M
+        t1 = t + h
+        z0 = z if self._zdot is None else z + h * self._zdot
+
+        def r(y: np.ndarray) -> np.ndarray:
+            return M * (y - z) - h * sys.residual(y, t1)
+
+        z1 = self.newton.solve(sys, z0, t1, h, r)
+        self._zdot = (z1 - z) / h
+        self.counters.steps += 1
+        return z1
+
+
+INTEGRATORS = {"trbdf2": TRBDF2, "be": BackwardEuler}
+
+
+def solve_algebraic(sys: System, z: np.ndarray, t: float, tol: float = 1e-10,
+                    max_iter: int = 30) -> np.ndarray:
+    """Re-solve the algebraic variables with the states held (consistent initial values).
+
+    Full Newton on ``diag(1 - a) dz = 0`` for states and ``F_a(z) = 0`` for algebraic rows.
+    """
+    a = sys.is_alg.astype(float)
+    z = z.copy()
+    for _ in range(max_iter):
+        F = sys.residual(z, t) * a
+        if np.max(np.abs(F), initial=0.0) <= tol:
+            return z
+        J = sys.jacobian(z, t)
+        A = (sp.diags(1.0 - a) + sp.diags(a) @ J).tocsc()
+        try:
+            dz = spla.spsolve(A, -F)
+        except RuntimeError as exc:
+            raise SimulationError(f"cannot re-solve the network at t = {t:.6g} s: {exc}") from None
+        if not np.all(np.isfinite(dz)):
+            break
+        z += dz
+    name, val = sys.worst(sys.residual(z, t), sys.is_alg)
+    raise SimulationError(
+        f"the algebraic equations cannot be solved at t = {t:.6g} s (largest residual {val:.3g} "
+        f"at {name}); the network may have collapsed (voltage collapse or a solid fault on a "
+        "source bus)")

@@ -1,0 +1,116 @@
+"""Simulation results: named time series.
+
+``res.t`` is the time vector (an event time appears twice: before and after the event);
+``res["gen.1_1.delta"]`` a series by name. Names are ``<kind>.<name>.<quantity>``: every
+variable of the system (``gen.1_1.omega``, ``bus.8.vr``) and every model output
+(``gen.1_1.p`` in MW, ``bus.8.v`` in pu, ``bus.8.angle`` in rad).
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .system import System
+
+
+@dataclass
+class Results:
+    t: np.ndarray
+    Z: np.ndarray
+    system: System
+    status: str = "completed"  # or "loss_of_synchronism", "failed"
+    message: str = ""
+    stats: dict[str, Any] = field(default_factory=dict)
+    _series: dict[str, np.ndarray] | None = None
+
+    # ----------------------------------------------------------------- access
+    def _compute(self) -> dict[str, np.ndarray]:
+        if self._series is not None:
+            return self._series
+        s: dict[str, np.ndarray] = {}
+        sys = self.system
+        V = self.Z[:, sys.vr_idx] + 1j * self.Z[:, sys.vi_idx]
+        for k, b in enumerate(sys.bus_names):
+            s[f"bus.{b}.v"] = np.abs(V[:, k])
+            s[f"bus.{b}.angle"] = np.angle(V[:, k])
+        for blk in sys.blocks:
+            m = blk.model
+            out = m.outputs(sys.local_trajectory(blk, self.Z))
+            for q, arr in out.items():
+                arr = np.asarray(arr)
+                for i, n in enumerate(m.names):
+                    s[f"{m.kind}.{n}.{q}"] = arr[:, i]
+        self._series = s
+        return s
+
+    @property
+    def names(self) -> list[str]:
+        """Output series names (variables are available too, through ``res[name]``)."""
+        return list(self._compute())
+
+    def __contains__(self, name: str) -> bool:
+        return name in self._compute() or name in self.system.index
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        s = self._compute()
+        if name in s:
+            return s[name]
+        if name in self.system.index:
+            return self.Z[:, self.system.index[name]]
+        close = [n for n in list(s) + self.system.addresses if name.split(".")[-1] in n][:8]
+        raise KeyError(f"no series {name!r}; series are named <kind>.<name>.<quantity>, "
+                       f"e.g. {close or list(s)[:8]}")
+
+    def final(self, name: str) -> float:
+        return float(self[name][-1])
+
+    # ---------------------------------------------------------------- export
+    def to_dict(self, include_states: bool = False) -> dict[str, np.ndarray]:
+        d = {"t": self.t}
+        d.update(self._compute())
+        if include_states:
+            for a, k in self.system.index.items():
+                d.setdefault(a, self.Z[:, k])
+        return d
+
+    def to_csv(self, path: str | os.PathLike, include_states: bool = False) -> None:
+        """Write ``t`` and every series as columns; the file appears atomically."""
+        d = self.to_dict(include_states)
+        names = list(d)
+        data = np.column_stack([d[n] for n in names])
+        atomic_write_text(path, lambda fh: _write_csv(fh, names, data))
+
+    def to_pandas(self, include_states: bool = False):
+        try:
+            import pandas as pd
+        except ImportError:  # pragma: no cover - depends on the environment
+            raise ImportError("to_pandas needs pandas: pip install pandas") from None
+        return pd.DataFrame(self.to_dict(include_states))
+
+
+def _write_csv(fh, names: list[str], data: np.ndarray) -> None:
+    fh.write(",".join(names) + "\n")
+    np.savetxt(fh, data, delimiter=",", fmt="%.10g")
+
+
+def atomic_write_text(path: str | os.PathLike, writer) -> None:
+    """Write a text file through a temporary file in the same folder and ``os.replace``."""
+    path = os.fspath(path)
+    d = os.path.dirname(os.path.abspath(path))
+    os.makedirs(d, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=d, prefix=".tmp-", suffix=os.path.basename(path))
+    try:
+        with os.fdopen(fd, "w", newline="") as fh:
+            writer(fh)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise

@@ -1,0 +1,208 @@
+"""The one entry point: :func:`simulate`."""
+
+from __future__ import annotations
+
+import time
+import warnings
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from ..case.data import Case
+from ..errors import CaseError, SimulationError
+from ..network.ybus import build_ybus
+from .build import Built, build, make_models
+from .events import Event, Fault, GeneratorTrip, LineTrip, SetpointStep
+from .integrator import INTEGRATORS, solve_algebraic
+from .results import Results
+
+
+class LossOfSynchronism(UserWarning):
+    """Warned when a run stops because a machine lost synchronism."""
+
+
+def prepare(case: Case, *, pf=None, default_machine: str | None = None) -> Built:
+    """Power flow (unless given), models and an initialised system."""
+    from ..network.powerflow import power_flow
+
+    if pf is None:
+        pf = power_flow(case)
+    models = make_models(case, default_machine=default_machine)
+    return build(case, pf, models)
+
+
+class _Network:
+    """The network state that events change: branch status and fault shunts."""
+
+    def __init__(self, built: Built):
+        self.case = built.case.copy()
+        self.y_load = built.y_load
+        self.y_fault = np.zeros(len(self.case.buses), dtype=complex)
+        self.pos = {b.name: i for i, b in enumerate(self.case.buses)}
+
+    def ybus(self):
+        return build_ybus(self.case, extra_shunt=self.y_load + self.y_fault)
+
+
+def _apply(ev: Event, t: float, net: _Network, sysm) -> str:
+    """Apply the part of ``ev`` that acts at ``t``; return a log line."""
+    if isinstance(ev, Fault):
+        k = net.pos[str(ev.bus)]
+        y = 1.0 / complex(ev.r, ev.x)
+        if abs(t - ev.t_on) < 1e-12:
+            net.y_fault[k] += y
+            return f"fault on at bus {ev.bus}"
+        net.y_fault[k] -= y
+        return f"fault cleared at bus {ev.bus}"
+    if isinstance(ev, LineTrip):
+        br = net.case.branch(ev.branch)
+        br.status = abs(t - ev.t) >= 1e-12
+        return f"branch {ev.branch} {'reclosed' if br.status else 'tripped'}"
+    if isinstance(ev, GeneratorTrip):
+        for b in sysm.blocks:
+            m = b.model
+            if m.family == "machine" and ev.generator in m.names and hasattr(m.p, "status"):
+                m.p.status[m.names.index(ev.generator)] = 0.0
+                return f"generator {ev.generator} tripped"
+        raise CaseError(f"GeneratorTrip: no machine named {ev.generator!r}")
+    if isinstance(ev, SetpointStep):
+        kind, name, par = _split_target(ev.target)
+        for b in sysm.blocks:
+            m = b.model
+            if m.kind == kind and name in m.names and hasattr(m.p, par):
+                arr = getattr(m.p, par)
+                i = m.names.index(name)
+                arr[i] = ev.value if ev.value is not None else arr[i] + (ev.delta or 0.0)
+                return f"{ev.target} set to {arr[i]:.6g}"
+        raise CaseError(f"SetpointStep: no device parameter {ev.target!r}")
+    raise TypeError(f"unknown event {ev!r}")
+
+
+def _split_target(target: str) -> tuple[str, str, str]:
+    parts = target.split(".")
+    if len(parts) < 3:
+        raise CaseError(f"setpoint target {target!r} must be <kind>.<name>.<parameter>")
+    return parts[0], ".".join(parts[1:-1]), parts[-1]
+
+
+def _check_events(events: Sequence[Event], case: Case, tf: float) -> None:
+    names = {b.name for b in case.buses}
+    for ev in events:
+        if isinstance(ev, Fault):
+            if str(ev.bus) not in names:
+                raise CaseError(f"Fault: unknown bus {ev.bus!r}", case.source)
+            if ev.t_off is not None and ev.t_off <= ev.t_on:
+                raise CaseError(f"Fault at bus {ev.bus}: t_off {ev.t_off} <= t_on {ev.t_on}")
+            if ev.r == 0 and ev.x == 0:
+                raise CaseError(f"Fault at bus {ev.bus}: zero impedance; use a small x (1e-4)")
+        elif isinstance(ev, LineTrip):
+            case.branch(ev.branch)
+        elif isinstance(ev, GeneratorTrip):
+            case.generator(ev.generator)
+        for t in ev.times():
+            if t < 0 or t > tf:
+                raise CaseError(f"event {ev} acts at t = {t}, outside [0, {tf}]")
+
+
+def simulate(case: Case | Built, tf: float, events: Sequence[Event] = (), *, dt: float = 0.01,
+             integrator: str = "trbdf2", tol: float = 1e-8, sync_limit_deg: float = 180.0,
+             default_machine: str | None = None, progress: Callable[[float], None] | None = None,
+             save_every: int = 1) -> Results:
+    """Simulate ``case`` from its power-flow equilibrium to ``tf`` seconds.
+
+    ``events``: :class:`Fault`, :class:`LineTrip`, :class:`GeneratorTrip`, :class:`SetpointStep`.
+    ``dt``: the step (s); the integrator lands exactly on every event time.
+    ``sync_limit_deg``: loss of synchronism is declared when the spread of the machines' rotor
+    angles exceeds this; the run then stops and returns the results so far with
+    ``res.status == "loss_of_synchronism"`` and a message naming the machine and the time.
+    ``progress``: called with the simulated time after each step.
+    """
+    if tf <= 0 or dt <= 0:
+        raise SimulationError(f"tf and dt must be positive (tf={tf}, dt={dt})")
+    if integrator not in INTEGRATORS:
+        raise SimulationError(f"unknown integrator {integrator!r}; use one of {list(INTEGRATORS)}")
+    built = case if isinstance(case, Built) else prepare(case, default_machine=default_machine)
+    _check_events(events, built.case, tf)
+    sysm = built.system
+    net = _Network(built)
+    integ = INTEGRATORS[integrator](tol=tol)
+    acts: dict[float, list[Event]] = {}
+    for ev in events:
+        for t in ev.times():
+            acts.setdefault(float(t), []).append(ev)
+    stops = sorted(acts)
+    z = built.z0.copy()
+    t = 0.0
+    ts, zs = [t], [z.copy()]
+    log: list[str] = []
+    status, message = "completed", ""
+    delta_idx, names_sync, fixed_angles = _sync_indices(sysm)
+    lim = np.deg2rad(sync_limit_deg)
+    wall = time.perf_counter()
+    k_step = 0
+    try:
+        while t < tf - 1e-12:
+            while stops and stops[0] <= t + 1e-12:
+                te = stops.pop(0)
+                for ev in acts[te]:
+                    log.append(f"t={te:.4f}s: " + _apply(ev, te, net, sysm))
+                sysm.set_ybus(net.ybus())
+                z = solve_algebraic(sysm, z, t)
+                integ.reset()
+                ts.append(t)
+                zs.append(z.copy())
+            t_next = min(t + dt, tf)
+            if stops and stops[0] < t_next - 1e-12:
+                t_next = stops[0]
+            if t_next - t < 1e-9 and t_next < tf:  # a sliver before an event
+                t = t_next
+                continue
+            z = integ.step(sysm, t, z, t_next - t)
+            sysm.clip_limits(z)
+            t = t_next
+            k_step += 1
+            if not np.all(np.isfinite(z)):
+                raise SimulationError(f"the solution became non-finite at t = {t:.6g} s")
+            if k_step % save_every == 0 or t >= tf - 1e-12:
+                ts.append(t)
+                zs.append(z.copy())
+            if len(delta_idx) + len(fixed_angles) > 1:
+                d = z[delta_idx]
+                allang = np.concatenate([d, fixed_angles])
+                spread = allang.max() - allang.min()
+                if spread > lim:
+                    ref = np.mean(fixed_angles) if len(fixed_angles) else np.mean(d)
+                    worst = names_sync[int(np.argmax(np.abs(d - ref)))]
+                    status = "loss_of_synchronism"
+                    message = (f"loss of synchronism at t = {t:.4f} s: machine {worst} "
+                               f"(rotor angle spread {np.rad2deg(spread):.1f} deg > "
+                               f"{sync_limit_deg:.0f} deg)")
+                    warnings.warn(message, LossOfSynchronism, stacklevel=2)
+                    if ts[-1] != t:
+                        ts.append(t)
+                        zs.append(z.copy())
+                    break
+            if progress is not None:
+                progress(t)
+    except SimulationError as exc:
+        status, message = "failed", str(exc)
+        res = Results(np.array(ts), np.array(zs), sysm, status, message)
+        exc.results = res  # type: ignore[attr-defined]
+        raise
+    stats = integ.counters.as_dict()
+    stats["wall_s"] = time.perf_counter() - wall
+    stats["events"] = log
+    return Results(np.array(ts), np.array(zs), sysm, status, message, stats)
+
+
+def _sync_indices(sysm) -> tuple[np.ndarray, list[str], np.ndarray]:
+    """Rotor-angle indices of the machines, and the fixed angles of the infinite buses."""
+    idx, names, fixed = [], [], []
+    for b in sysm.blocks:
+        m = b.model
+        if m.family == "machine" and "delta" in b.pos:
+            idx += list(b.gidx[b.pos["delta"]])
+            names += list(m.names)
+        elif m.family == "source" and hasattr(m.p, "a0"):
+            fixed += list(m.p.a0)
+    return np.array(idx, dtype=int), names, np.array(fixed)

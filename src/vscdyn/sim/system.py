@@ -1,0 +1,174 @@
+"""Assembly of the differential-algebraic system ``M z' = F(z, t)``.
+
+``z`` holds every variable of the case: the bus voltages (``bus.<name>.vr``, ``.vi``, real and
+imaginary parts in the network frame) and each model's states and algebraic variables, in that
+order. ``M`` is diagonal: a model's ``T_s`` for its states, 0 for algebraic variables, so that
+one residual function and one Jacobian serve the integrator, the algebraic re-solution at
+events and the small-signal analysis (``A = fx - fy gy^-1 gx`` is the Schur complement of the
+zero-mass block).
+
+The bus rows hold the current balance ``0 = sum(I_injected) - (Y V)`` in real form; devices
+add their injections through their ``vr``/``vi`` links, constant-impedance loads and faults are
+in ``Y``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..errors import SimulationError
+from ..models.base import Model, VarView
+
+
+@dataclass
+class Block:
+    """One model and the global indices of its local variables (shape (n_local, n_inst))."""
+
+    model: Model
+    gidx: np.ndarray
+    pos: dict[str, int]
+    n_own: int
+    nw_rows: list[tuple[int, np.ndarray, np.ndarray]]  # (local row, lower, upper)
+
+
+class System:
+    """The assembled DAE of a case; see the module docstring."""
+
+    def __init__(self, bus_names: list[str], models: list[Model], base_mva: float,
+                 freq_hz: float):
+        self.bus_names = list(bus_names)
+        self.nb = len(bus_names)
+        self.base_mva = base_mva
+        self.freq_hz = freq_hz
+        self.w_b = 2 * np.pi * freq_hz
+        self.models = [m for m in models if m.n > 0]
+        addresses: list[str] = []
+        for b in self.bus_names:
+            addresses += [f"bus.{b}.vr", f"bus.{b}.vi"]
+        mass: list[np.ndarray] = [np.zeros(2 * self.nb)]
+        for m in self.models:
+            m.sbase = base_mva
+            m.w_b = self.w_b
+            m.f_n = freq_hz
+            for i in range(m.n):
+                for var in m.states + m.algebs:
+                    addresses.append(m.address(i, var))
+        self.addresses = addresses
+        self.index = {a: k for k, a in enumerate(addresses)}
+        if len(self.index) != len(addresses):
+            dup = [a for a in addresses if addresses.count(a) > 1][:5]
+            raise SimulationError(f"duplicate variables {dup}: two devices with the same name?")
+        self.nz = len(addresses)
+        self.vr_idx = np.arange(0, 2 * self.nb, 2)
+        self.vi_idx = np.arange(1, 2 * self.nb, 2)
+        self.blocks: list[Block] = []
+        for m in self.models:
+            names = m.local_names()
+            gidx = np.empty((len(names), m.n), dtype=np.int64)
+            for i in range(m.n):
+                for k, var in enumerate(names):
+                    a = m.address(i, var)
+                    if a not in self.index:
+                        raise SimulationError(
+                            f"{m.name} {m.names[i]!r}: its input {var!r} refers to {a!r}, "
+                            "which no device or bus provides (missing machine or unknown bus?)")
+                    gidx[k, i] = self.index[a]
+            pos = {n: k for k, n in enumerate(names)}
+            nw = []
+            for st, (lo, hi) in m.nonwindup.items():
+                nw.append((pos[st], getattr(m.p, lo), getattr(m.p, hi)))
+            self.blocks.append(Block(m, gidx, pos, len(m.states) + len(m.algebs), nw))
+        self.refresh_mass()
+        self.J_net = sp.csr_matrix((self.nz, self.nz))
+
+    # ------------------------------------------------------------------ mass
+    def refresh_mass(self) -> None:
+        """(Re)compute ``M`` from the models' time constants."""
+        M = np.zeros(self.nz)
+        for b in self.blocks:
+            ms = b.model.mass()
+            for k, st in enumerate(b.model.states):
+                M[b.gidx[k]] = ms.get(st, 1.0)
+        self.M = M
+        self.is_alg = M == 0.0
+
+    # --------------------------------------------------------------- network
+    def set_ybus(self, Y: sp.spmatrix) -> None:
+        """Install the network admittance matrix (complex, bus order) as ``-Y V`` rows."""
+        Y = sp.coo_matrix(Y)
+        G, B = Y.data.real, Y.data.imag
+        r, c = Y.row, Y.col
+        rows = np.concatenate([2 * r, 2 * r, 2 * r + 1, 2 * r + 1])
+        cols = np.concatenate([2 * c, 2 * c + 1, 2 * c, 2 * c + 1])
+        vals = np.concatenate([-G, B, -B, -G])
+        self.J_net = sp.csr_matrix((vals, (rows, cols)), shape=(self.nz, self.nz))
+        self.Y = sp.csr_matrix(Y)
+
+    def voltages(self, z: np.ndarray) -> np.ndarray:
+        return z[self.vr_idx] + 1j * z[self.vi_idx]
+
+    # -------------------------------------------------------------- residual
+    def _local(self, b: Block, u: np.ndarray, t: float) -> np.ndarray:
+        r = b.model.residual(VarView(u, b.pos), t)
+        R = np.zeros_like(u)
+        pos = b.pos
+        for name, val in r.items():
+            R[pos[name]] = val
+        for k, lo, hi in b.nw_rows:
+            x = u[k]
+            f = R[k]
+            R[k] = np.where(((x >= hi) & (f > 0)) | ((x <= lo) & (f < 0)), 0.0, f)
+        return R
+
+    def residual(self, z: np.ndarray, t: float) -> np.ndarray:
+        """``F(z, t)``."""
+        F = self.J_net @ z
+        for b in self.blocks:
+            R = self._local(b, z[b.gidx], t)
+            F += np.bincount(b.gidx.ravel(), R.ravel(), minlength=self.nz)
+        return F
+
+    def jacobian(self, z: np.ndarray, t: float) -> sp.csc_matrix:
+        """``dF/dz``: the network block exactly, each model by vectorised differences."""
+        rows = [self.J_net.tocoo().row]
+        cols = [self.J_net.tocoo().col]
+        vals = [self.J_net.tocoo().data]
+        for b in self.blocks:
+            u0 = z[b.gidx]
+            R0 = self._local(b, u0, t)
+            for k in range(u0.shape[0]):
+                h = 1e-7 * np.maximum(1.0, np.abs(u0[k]))
+                u = u0.copy()
+                u[k] += h
+                dR = (self._local(b, u, t) - R0) / h
+                nzm = dR != 0.0
+                if not nzm.any():
+                    continue
+                rows.append(b.gidx[nzm])
+                cols.append(np.broadcast_to(b.gidx[k], b.gidx.shape)[nzm])
+                vals.append(dR[nzm])
+        J = sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                          shape=(self.nz, self.nz))
+        return J.tocsc()
+
+    def clip_limits(self, z: np.ndarray) -> None:
+        """Hold non-windup states inside their limits (after an accepted step)."""
+        for b in self.blocks:
+            for k, lo, hi in b.nw_rows:
+                g = b.gidx[k]
+                z[g] = np.clip(z[g], lo, hi)
+
+    # ---------------------------------------------------------- diagnostics
+    def worst(self, F: np.ndarray, mask: np.ndarray | None = None) -> tuple[str, float]:
+        """The variable whose equation has the largest residual."""
+        a = np.abs(F) if mask is None else np.where(mask, np.abs(F), 0.0)
+        k = int(np.argmax(a))
+        return self.addresses[k], float(a[k])
+
+    def local_trajectory(self, b: Block, Z: np.ndarray) -> VarView:
+        """A view of a block's variables over a trajectory ``Z`` (nt, nz): arrays (nt, n)."""
+        u = np.moveaxis(Z[:, b.gidx], 0, 1)  # (n_local, nt, n_inst)
+        return VarView(u, b.pos)
