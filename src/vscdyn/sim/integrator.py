@@ -88,7 +88,7 @@ class Newton:
                 or self.age >= self.max_age:
             self._factor(sys, z0, t, dh)
             fresh = True
-        for attempt in range(2):
+        for _attempt in range(2):
             z = z0.copy()
             prev = None
             ok = False

@@ -48,7 +48,6 @@ class System:
         addresses: list[str] = []
         for b in self.bus_names:
             addresses += [f"bus.{b}.vr", f"bus.{b}.vi"]
-        mass: list[np.ndarray] = [np.zeros(2 * self.nb)]
         for m in self.models:
             m.sbase = base_mva
             m.w_b = self.w_b
