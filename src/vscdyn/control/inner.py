@@ -1,0 +1,126 @@
+"""Inner (current) controllers of a VSC: swappable slots with one protocol.
+
+All quantities are per unit, complex numbers ``x = x_d + j*x_q`` in the converter's **local
+frame** (d axis on the measured bus voltage, so ``e = E + 0j`` for a shunt converter), vectorised
+over instances. A controller turns the measured AC voltage ``e``, current ``i``, its reference
+``i_ref`` and the DC voltages into the switching function ``u`` (before the modulation limit).
+
+Branch model (MODELS.md section 2): ``(X/w_b) di/dt = e - (R + j*w*X) i - V_dc*u``.
+
+Protocol (:class:`InnerController`): ``states`` names the controller's own states (may be
+empty), ``modulation(...) -> (u, derivatives)``, ``init_states(...)`` gives the states at an
+equilibrium.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar, Protocol
+
+import numpy as np
+
+
+class InnerController(Protocol):
+    name: ClassVar[str]
+    states: ClassVar[tuple[str, ...]]
+
+    def modulation(self, e: np.ndarray, i: np.ndarray, i_ref: np.ndarray, vdc: np.ndarray,
+                   vdc_ref: np.ndarray, R: np.ndarray, X: np.ndarray, w: np.ndarray,
+                   x: dict[str, np.ndarray]) -> tuple[np.ndarray, dict[str, np.ndarray]]: ...
+
+    def init_states(self, e: np.ndarray, i: np.ndarray, vdc: np.ndarray, R: np.ndarray,
+                    X: np.ndarray, w: np.ndarray) -> dict[str, np.ndarray]: ...
+
+
+@dataclass
+class EnergyFunctionController:
+    """The paper's control law with virtually added resistance (eq. 15; eq. 16 per branch).
+
+    ::
+
+        u_d = (1/V_den) [ e_d - R i_d* + w X i_q* + r_d (i_d - i_d*) ]
+        u_q = (1/V_den) [ e_q - R i_q* - w X i_d* + r_q (i_q - i_q*) ]
+
+    i.e. ``u = (e - (R + j w X) i* + r o (i - i*)) / V_den`` with ``r o z = r_d Re z + j r_q Im z``.
+    ``V_den`` is the DC reference ``V_dc*`` (``dc_voltage="reference"``, the paper's ``x3*``) or the
+    measured ``V_dc`` (``"measured"``, erratum E5). With the measured value the current error
+    ``eps = i - i*`` obeys ``(X/w_b) eps' = -(R + r) eps - j w X eps`` (for constant ``i*``), so
+    the error energy ``0.5 (X/w_b)|eps|^2`` decays as ``exp(-2 (R + r) w_b t / X)``.
+
+    ``r_d``, ``r_q`` are absolute per-unit resistances here; the device converts the paper's ratios
+    (erratum E4: of the branch resistance, ``r_basis="branch"``, or of the base impedance,
+    ``"base"``) with :func:`added_resistance`.
+    """
+
+    r_d: np.ndarray | float = 0.0
+    r_q: np.ndarray | float = 0.0
+    dc_voltage: str = "reference"
+    name: ClassVar[str] = "energy_function"
+    states: ClassVar[tuple[str, ...]] = ()
+
+    def __post_init__(self) -> None:
+        if self.dc_voltage not in ("reference", "measured"):
+            raise ValueError(f"dc_voltage must be 'reference' or 'measured', got "
+                             f"{self.dc_voltage!r}")
+
+    def modulation(self, e, i, i_ref, vdc, vdc_ref, R, X, w, x):
+        err = i - i_ref
+        v = e - (R + 1j * w * X) * i_ref + (self.r_d * err.real + 1j * self.r_q * err.imag)
+        den = vdc_ref if self.dc_voltage == "reference" else vdc
+        return v / den, {}
+
+    def init_states(self, e, i, vdc, R, X, w):
+        return {}
+
+
+@dataclass
+class PICurrentController:
+    """Conventional decoupled d-q PI current control with voltage feed-forward (paper ref. [8]).
+
+    ::
+
+        u = (1/V_dc) [ e - j w X i - (Kp (i* - i) + xi) ]     xi' = Ki (i* - i)
+
+    (MODELS.md section 7, written with the integral part ``xi`` as the state). Defaults from an
+    internal-model design: ``Kp = a X / w_b``, ``Ki = a R`` with bandwidth ``a = 1/(5 ms)``, which
+    gives the closed loop ``i/i* = a/(s + a)`` (see :func:`imc_gains`).
+    """
+
+    kp: np.ndarray | float
+    ki: np.ndarray | float
+    name: ClassVar[str] = "pi"
+    states: ClassVar[tuple[str, ...]] = ("xi_d", "xi_q")
+
+    def modulation(self, e, i, i_ref, vdc, vdc_ref, R, X, w, x):
+        err = i_ref - i
+        xi = x["xi_d"] + 1j * x["xi_q"]
+        v = e - 1j * w * X * i - (self.kp * err + xi)
+        d = self.ki * err
+        return v / vdc, {"xi_d": d.real, "xi_q": d.imag}
+
+    def init_states(self, e, i, vdc, R, X, w):
+        # at equilibrium V_dc u = e - (R + j w X) i, hence xi = R i
+        xi = R * i
+        return {"xi_d": np.real(xi), "xi_q": np.imag(xi)}
+
+
+def imc_gains(R, X, w_b: float, bandwidth: float = 1.0 / 0.005):
+    """Internal-model PI gains ``(Kp, Ki) = (a X / w_b, a R)`` for current-loop bandwidth ``a``."""
+    return bandwidth * np.asarray(X) / w_b, bandwidth * np.asarray(R)
+
+
+def added_resistance(ratio, R_branch, basis: str = "branch"):
+    """The paper's added resistance from a ratio (erratum E4).
+
+    ``basis="branch"``: ``r = ratio * R_branch`` (the branch's own resistance);
+    ``basis="base"``: ``r = ratio`` pu (ratio of the base impedance).
+    """
+    if basis == "branch":
+        return np.asarray(ratio) * np.asarray(R_branch)
+    if basis == "base":
+        return np.asarray(ratio, dtype=float) * np.ones_like(np.asarray(R_branch, dtype=float))
+    raise ValueError(f"r_basis must be 'branch' or 'base', got {basis!r}")
+
+
+CONTROLLERS = {"energy_function": EnergyFunctionController, "ef": EnergyFunctionController,
+               "pi": PICurrentController}
