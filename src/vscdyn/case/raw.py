@@ -1,0 +1,501 @@
+"""PSS/E RAW power-flow data reader (versions 32 and 33; 29, 30 and 31 where the columns agree).
+
+What is read, and how it maps onto :mod:`vscdyn.case.data`:
+
+- case identification: SBASE, REV, BASFRQ (60 Hz when absent), the two title lines;
+- buses (IDE 1 PQ, 2 PV, 3 slack, 4 isolated), named by number (``"8"``); in versions 29/30 the
+  bus record's GL/BL become a shunt ``"<bus>_b"``;
+- loads ``"<bus>_<id>"`` with their constant-current and constant-admittance parts (PSS/E's YQ
+  is negative for an inductive load; :class:`~vscdyn.case.data.Load` stores ``yq_mvar = -YQ``);
+- fixed shunts ``"<bus>_<id>"``; switched shunts become fixed shunts ``"<bus>_sw"`` at BINIT (as a
+  power flow with switched-shunt adjustment locked treats them);
+- generators ``"<bus>_<id>"`` (QT/QB, VS, MBASE, ZSORCE, PT/PB);
+- non-transformer branches ``"<from>_<to>_<ckt>"`` with their line shunts GI/BI, GJ/BJ as shunts
+  ``"<branch>_i"``/``"<branch>_j"``;
+- two-winding transformers ``"<from>_<to>_<ckt>"`` (``..._t`` if a line already has that name):
+  CZ 1/2/3, CW 1/2/3, the winding-1 angle, and the magnetising admittance (CM 1/2) as a shunt
+  ``"<transformer>_mag"`` at the winding-1 bus. The PSS/E model is bus I, ideal ratio ``t1:1``,
+  the impedance, ideal ratio ``1:t2``, bus J; as a pi branch this is ``tap = t1/t2`` at the from
+  side and the impedance multiplied by ``t2**2``.
+
+A non-transformer branch with negative reactance (a series capacitor) is kept with
+``transformer=True`` and unit ratio, because the case model accepts negative reactance only for
+transformer-type branches; its name is listed in ``case.options["series_capacitors"]``.
+
+Three-winding transformers raise :class:`~vscdyn.errors.CaseError`. DC lines, FACTS devices,
+GNE devices and induction machines are not modelled: a file that has any raises an error unless
+``ignore_unsupported=True`` (then they are skipped with a warning). Areas, zones, owners,
+inter-area transfers, multi-section line groupings and impedance-correction tables are skipped.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import CaseError
+from .data import ISOLATED, PQ, PV, SLACK, Branch, Bus, Case, Generator, Load, Shunt
+
+SUPPORTED = (29, 30, 31, 32, 33)
+_TOKEN = re.compile(r"\s+|,|'[^']*'?|\"[^\"]*\"?|/|[^\s,'\"/]+")
+_IDE = {1: PQ, 2: PV, 3: SLACK, 4: ISOLATED}
+
+# the sections after the transformers, by version; "switched shunt" is read, the rest skipped
+_TAIL_31 = ("area", "two-terminal dc line", "vsc dc line", "impedance correction",
+            "multi-terminal dc line", "multi-section line", "zone", "inter-area transfer",
+            "owner", "facts device", "switched shunt", "gne device")
+_TAIL_30 = ("area", "two-terminal dc line", "vsc dc line", "switched shunt",
+            "impedance correction", "multi-terminal dc line", "multi-section line", "zone",
+            "inter-area transfer", "owner", "facts device")
+_UNSUPPORTED = ("two-terminal dc line", "vsc dc line", "multi-terminal dc line", "facts device",
+                "gne device", "induction machine")
+
+_FIELDS = {
+    "bus29": "I 'NAME' BASKV IDE GL BL AREA ZONE VM VA",
+    "bus31": "I 'NAME' BASKV IDE AREA ZONE OWNER VM VA",
+    "load": "I ID STATUS AREA ZONE PL QL IP IQ YP YQ",
+    "fixed shunt": "I ID STATUS GL BL",
+    "generator": "I ID PG QG QT QB VS IREG MBASE ZR ZX RT XT GTAP STAT RMPCT PT PB",
+    "branch": "I J CKT R X B RATEA RATEB RATEC GI BI GJ BJ ST",
+    "transformer1": "I J K CKT CW CZ CM MAG1 MAG2 NMETR 'NAME' STAT",
+    "transformer2": "R1-2 X1-2 SBASE1-2",
+    "transformer3": "WINDV1 NOMV1 ANG1 RATA1",
+    "transformer4": "WINDV2 NOMV2",
+    "switched shunt29": "I MODSW VSWHI VSWLO SWREM RMPCT 'RMIDNT' BINIT",
+    "switched shunt31": "I MODSW ADJM STAT VSWHI VSWLO SWREM RMPCT 'RMIDNT' BINIT",
+}
+
+
+def split_record(text: str) -> list[str | None]:
+    """Split one RAW data line into fields.
+
+    Fields are separated by commas or blanks; ``,,`` is an empty field (``None``, the PSS/E
+    default); quoted strings keep their commas and blanks; ``/`` outside quotes starts a comment.
+    """
+    fields: list[str | None] = []
+    last_comma = True  # at the start, a comma means an empty first field
+    for m in _TOKEN.finditer(text):
+        tok = m.group(0)
+        if tok == "/":
+            break
+        if tok.isspace():
+            continue
+        if tok == ",":
+            if last_comma:
+                fields.append(None)
+            last_comma = True
+            continue
+        fields.append(tok)
+        last_comma = False
+    return fields
+
+
+@dataclass
+class _Rec:
+    """One record: its fields, the line it starts on and its kind (for messages)."""
+
+    fields: list[str | None]
+    line: int
+    kind: str
+    src: str
+
+    def _get(self, i: int) -> str | None:
+        return self.fields[i] if i < len(self.fields) else None
+
+    def _name(self, i: int) -> str:
+        names = _FIELDS.get(self.kind, "").split()
+        return names[i] if i < len(names) else f"#{i + 1}"
+
+    def num(self, i: int, default: float | None = None) -> float:
+        s = self._get(i)
+        if s is None or s == "":
+            if default is None:
+                raise CaseError(f"{self.kind} record: field {i + 1} ({self._name(i)}) is missing",
+                                self.src, self.line)
+            return default
+        try:
+            v = float(s.replace("D", "E").replace("d", "e"))
+        except ValueError:
+            raise CaseError(
+                f"{self.kind} record: field {i + 1} ({self._name(i)}) is {s!r}, expected a "
+                "number", self.src, self.line) from None
+        if not math.isfinite(v):
+            raise CaseError(f"{self.kind} record: field {i + 1} ({self._name(i)}) is {s!r}",
+                            self.src, self.line)
+        return v
+
+    def int(self, i: int, default: int | None = None) -> int:
+        v = self.num(i, None if default is None else float(default))
+        if v != int(v):
+            raise CaseError(f"{self.kind} record: field {i + 1} ({self._name(i)}) is {v}, "
+                            "expected an integer", self.src, self.line)
+        return int(v)
+
+    def text(self, i: int, default: str = "1") -> str:
+        s = self._get(i)
+        if s is None:
+            return default
+        s = s.strip("'\"").strip()
+        return s or default
+
+    def need(self, n: int, version: int) -> None:
+        if len(self.fields) < n:
+            names = ", ".join(_FIELDS[self.kind].split()[:n])
+            raise CaseError(
+                f"{self.kind} record has {len(self.fields)} field(s), expected at least {n} "
+                f"({names}) for PSS/E version {version}; is a line truncated or a field "
+                "missing?", self.src, self.line)
+
+
+class _Lines:
+    """The file's lines with 1-based numbers; ``next()`` skips blank lines."""
+
+    def __init__(self, text: str, src: str):
+        self.lines = text.splitlines()
+        self.i = 0
+        self.src = src
+
+    def next(self) -> tuple[int, str] | None:
+        while self.i < len(self.lines):
+            self.i += 1
+            s = self.lines[self.i - 1]
+            if s.strip():
+                return self.i, s
+        return None
+
+    def raw(self) -> tuple[int, str]:
+        """The next physical line, blank or not (for the title lines)."""
+        self.i += 1
+        return self.i, self.lines[self.i - 1] if self.i <= len(self.lines) else ""
+
+
+def _is_end(fields: list[str | None]) -> str | None:
+    """``"section"`` for a section terminator (``0``), ``"file"`` for the ``Q`` record."""
+    f0 = fields[0]
+    if f0 is not None and f0.upper() == "Q":
+        return "file"
+    if f0 == "0":
+        return "section"
+    return None
+
+
+class _Reader:
+    def __init__(self, text: str, src: str, ignore_unsupported: bool):
+        self.src = src
+        self.lines = _Lines(text, src)
+        self.ignore = ignore_unsupported
+        self.eof = False  # the Q record was seen
+        self.case = Case(name=Path(src).stem, source=src)
+        self.bus_kv: dict[str, float] = {}
+        self.seen: dict[str, set[str]] = {}
+
+    # ------------------------------------------------------------------ framework
+    def records(self, kind: str, nlines: int = 1):
+        """Yield the section's records (lists of ``_Rec``, ``nlines`` lines each)."""
+        if self.eof:
+            return
+        started = False
+        while True:
+            got = self.lines.next()
+            if got is None:
+                if started:
+                    raise CaseError(
+                        f"the file ends inside the {kind} data (no terminating line "
+                        f"'0 / END OF {kind.upper()} DATA'); is the file truncated?", self.src,
+                        self.lines.i)
+                self.eof = True
+                return
+            ln, s = got
+            fields = split_record(s)
+            if not fields or s.lstrip().startswith("@!"):
+                continue  # a comment line
+            end = _is_end(fields)
+            if end == "section":
+                return
+            if end == "file":
+                self.eof = True
+                return
+            started = True
+            recs = [_Rec(fields, ln, kind + ("1" if nlines > 1 else ""), self.src)]
+            for k in range(2, nlines + 1):
+                more = self.lines.next()
+                if more is None:
+                    raise CaseError(f"the file ends inside a {kind} record (line {k} of "
+                                    f"{nlines} missing); is the file truncated?", self.src, ln)
+                recs.append(_Rec(split_record(more[1]), more[0], f"{kind}{k}", self.src))
+            yield recs
+
+    def bus_ref(self, rec: _Rec, i: int, what: str) -> str:
+        n = abs(rec.int(i))  # a negative number marks the metered end in some versions
+        name = str(n)
+        if name not in self.bus_kv:
+            raise CaseError(f"{what} refers to bus {n}, which is not in the bus data", self.src,
+                            rec.line)
+        return name
+
+    def unique(self, kind: str, name: str, rec: _Rec) -> str:
+        seen = self.seen.setdefault(kind, set())
+        if name in seen:
+            raise CaseError(f"duplicate {kind} {name!r}", self.src, rec.line)
+        seen.add(name)
+        return name
+
+    # ------------------------------------------------------------------ sections
+    def header(self) -> int:
+        got = self.lines.next()
+        if got is None:
+            raise CaseError("empty file: expected a PSS/E RAW case", self.src)
+        ln, s = got
+        rec = _Rec(split_record(s), ln, "case identification", self.src)
+        ic = rec.int(0, 0)
+        if ic == 1:
+            raise CaseError("IC = 1 (a change case) is not supported; give a base case (IC = 0)",
+                            self.src, ln)
+        self.case.base_mva = rec.num(1, 100.0)
+        if len(rec.fields) < 3 or rec.fields[2] is None:
+            raise CaseError(
+                "no PSS/E version (REV, third field of the first line); add it, e.g. "
+                f"'0, {self.case.base_mva:g}, 33, 0, 0, 60.00' for version 33 data", self.src, ln)
+        rev = rec.int(2)
+        if rev not in SUPPORTED:
+            raise CaseError(
+                f"PSS/E version {rev} is not supported (supported: 32, 33; tolerated: 29-31); "
+                "save the case from PSS/E in version 33 format (rawd_2 with version 33)",
+                self.src, ln)
+        self.case.freq_hz = rec.num(5, 60.0)
+        titles = [self.lines.raw()[1].strip(), self.lines.raw()[1].strip()]
+        self.case.description = "\n".join(t for t in titles if t)
+        return rev
+
+    def buses(self, rev: int) -> None:
+        for (r,) in self.records("bus"):
+            r.kind = "bus29" if rev <= 30 else "bus31"
+            r.need(9 if rev >= 31 else 10, rev)
+            num = r.int(0)
+            if num <= 0:
+                raise CaseError(f"bus number must be positive, got {num}", self.src, r.line)
+            name = self.unique("bus", str(num), r)
+            ide = r.int(3)
+            if ide not in _IDE:
+                raise CaseError(f"bus {num}: type IDE = {ide} is not 1 (PQ), 2 (PV), 3 (swing) "
+                                "or 4 (isolated)", self.src, r.line)
+            if rev <= 30:
+                area, vm, va = r.int(6, 1), r.num(8, 1.0), r.num(9, 0.0)
+                gl, bl = r.num(4, 0.0), r.num(5, 0.0)
+                if gl or bl:
+                    self.case.shunts.append(Shunt(f"{name}_b", name, gl, bl))
+            else:
+                area, vm, va = r.int(4, 1), r.num(7, 1.0), r.num(8, 0.0)
+            vmax, vmin = (r.num(9, 1.1), r.num(10, 0.9)) if rev >= 33 else (1.1, 0.9)
+            kv = r.num(2, 0.0)
+            self.bus_kv[name] = kv
+            self.case.buses.append(Bus(name, _IDE[ide], kv, vm, va, vmin, vmax, area, num))
+
+    def loads(self, rev: int) -> None:
+        for (r,) in self.records("load"):
+            r.need(11, rev)
+            bus = self.bus_ref(r, 0, "load")
+            name = self.unique("load", f"{bus}_{r.text(1)}", r)
+            self.case.loads.append(Load(
+                name, bus, r.num(5, 0.0), r.num(6, 0.0), r.num(7, 0.0), r.num(8, 0.0),
+                r.num(9, 0.0), -r.num(10, 0.0), r.int(2, 1) == 1))
+
+    def fixed_shunts(self, rev: int) -> None:
+        for (r,) in self.records("fixed shunt"):
+            r.need(5, rev)
+            bus = self.bus_ref(r, 0, "fixed shunt")
+            name = self.unique("shunt", f"{bus}_{r.text(1)}", r)
+            self.case.shunts.append(Shunt(name, bus, r.num(3, 0.0), r.num(4, 0.0),
+                                          r.int(2, 1) == 1))
+
+    def generators(self, rev: int) -> None:
+        for (r,) in self.records("generator"):
+            r.need(18, rev)
+            bus = self.bus_ref(r, 0, "generator")
+            name = self.unique("generator", f"{bus}_{r.text(1)}", r)
+            ireg = abs(r.int(7, 0))
+            if ireg not in (0, int(bus)):
+                warnings.warn(f"{self.src}:{r.line}: generator {name} regulates remote bus "
+                              f"{ireg}; vscdyn regulates its own bus {bus} instead", stacklevel=4)
+            if r.num(12, 0.0) != 0.0:
+                warnings.warn(f"{self.src}:{r.line}: generator {name}: the step-up transformer "
+                              "data in the generator record (RT, XT, GTAP) are ignored; model "
+                              "the transformer as a branch", stacklevel=4)
+            self.case.generators.append(Generator(
+                name, bus, p_mw=r.num(2, 0.0), q_mvar=r.num(3, 0.0), v_set=r.num(6, 1.0),
+                q_min=r.num(5, -9999.0), q_max=r.num(4, 9999.0), p_min=r.num(17, -9999.0),
+                p_max=r.num(16, 9999.0), mbase=r.num(8, self.case.base_mva),
+                r_source=r.num(9, 0.0), x_source=r.num(10, 1.0), status=r.int(14, 1) == 1))
+
+    def branches(self, rev: int) -> None:
+        sb = self.case.base_mva
+        for (r,) in self.records("branch"):
+            r.need(14, rev)
+            f = self.bus_ref(r, 0, "branch")
+            t = self.bus_ref(r, 1, "branch")
+            name = self.unique("branch", f"{f}_{t}_{r.text(2)}", r)
+            on = r.int(13, 1) == 1
+            x = r.num(4)
+            if x < 0:  # a series capacitor: kept as a transformer-type branch (see module doc)
+                self.case.options.setdefault("series_capacitors", []).append(name)
+            self.case.branches.append(Branch(name, f, t, r.num(3), x, r.num(5, 0.0),
+                                             rate_mva=r.num(6, 0.0), status=on,
+                                             transformer=x < 0))
+            for end, bus, g, b in (("i", f, r.num(9, 0.0), r.num(10, 0.0)),
+                                   ("j", t, r.num(11, 0.0), r.num(12, 0.0))):
+                if g or b:
+                    self.case.shunts.append(Shunt(f"{name}_{end}", bus, g * sb, b * sb, on))
+
+    def transformers(self, rev: int) -> None:
+        for r1, r2, r3, r4 in self.records("transformer", 4):
+            r1.need(12, rev)
+            if r1.int(2, 0) != 0:
+                i, j, k = (abs(r1.int(n)) for n in range(3))
+                raise CaseError(
+                    f"three-winding transformer {i}-{j}-{k} circuit {r1.text(3)!r} is not "
+                    "supported; replace it by three two-winding transformers to a star-point "
+                    "bus", self.src, r1.line)
+            r2.need(3, rev)
+            r3.need(4, rev)
+            r4.need(1, rev)
+            self._transformer(r1, r2, r3, r4)
+
+    def _transformer(self, r1: _Rec, r2: _Rec, r3: _Rec, r4: _Rec) -> None:
+        sb = self.case.base_mva
+        f = self.bus_ref(r1, 0, "transformer")
+        t = self.bus_ref(r1, 1, "transformer")
+        ckt = r1.text(3)
+        name = f"{f}_{t}_{ckt}"
+        if name in self.seen.get("branch", set()):
+            name += "_t"
+        name = self.unique("branch", name, r1)
+        cw, cz, cm = r1.int(4, 1), r1.int(5, 1), r1.int(6, 1)
+        for code, val in (("CW", cw), ("CZ", cz), ("CM", cm)):
+            if val not in ((1, 2, 3) if code != "CM" else (1, 2)):
+                raise CaseError(f"transformer {name}: {code} = {val} is not a valid code",
+                                self.src, r1.line)
+        on = r1.int(11, 1) == 1
+        # winding ratios t1, t2 in pu of the bus base voltages
+        w1, w2 = r3.num(0, 1.0), r4.num(0, 1.0)
+        nom1, nom2 = r3.num(1, 0.0), r4.num(1, 0.0)
+        kv1, kv2 = self.bus_kv[f], self.bus_kv[t]
+        if cw in (2, 3):
+            for kv, bus in ((kv1, f), (kv2, t)):
+                if kv <= 0:
+                    raise CaseError(f"transformer {name}: CW = {cw} needs the base voltage of bus "
+                                    f"{bus}, which is {kv} kV", self.src, r1.line)
+        if cw == 1:
+            t1, t2 = w1, w2
+        elif cw == 2:
+            t1, t2 = w1 / kv1, w2 / kv2
+        else:
+            t1 = w1 * (nom1 or kv1) / kv1
+            t2 = w2 * (nom2 or kv2) / kv2
+        if t1 <= 0 or t2 <= 0:
+            raise CaseError(f"transformer {name}: winding ratios must be positive "
+                            f"(WINDV1 = {w1}, WINDV2 = {w2})", self.src, r3.line)
+        # impedance on the system base
+        rr, xx, sw = r2.num(0, 0.0), r2.num(1), r2.num(2, sb)
+        if cz in (2, 3) and sw <= 0:
+            raise CaseError(f"transformer {name}: SBASE1-2 must be positive for CZ = {cz}",
+                            self.src, r2.line)
+        if cz == 3:  # R1-2 is the load loss in W, X1-2 the impedance magnitude, on SBASE1-2
+            rr = rr / (sw * 1e6)
+            if xx < rr:
+                raise CaseError(f"transformer {name}: |Z| = {xx} pu is smaller than the "
+                                f"resistance {rr:.6g} pu from the load loss", self.src, r2.line)
+            xx = math.sqrt(xx**2 - rr**2)
+        if cz in (2, 3):
+            rr, xx = rr * sb / sw, xx * sb / sw
+        self.case.branches.append(Branch(
+            name, f, t, rr * t2**2, xx * t2**2, 0.0, tap=t1 / t2, shift=r3.num(2, 0.0),
+            rate_mva=r3.num(3, 0.0), status=on, transformer=True))
+        g, b = r1.num(7, 0.0), r1.num(8, 0.0)
+        if cm == 2:  # no-load loss in W and exciting current in pu on SBASE1-2
+            g = g / 1e6 / sb
+            y = b * sw / sb
+            b = -math.sqrt(max(y * y - g * g, 0.0))
+        if g or b:
+            self.case.shunts.append(Shunt(f"{name}_mag", f, g * sb, b * sb, on))
+
+    def switched_shunts(self, rev: int) -> None:
+        for (r,) in self.records("switched shunt"):
+            r.kind = "switched shunt29" if rev <= 30 else "switched shunt31"
+            nb = 8 if rev <= 30 else 10
+            r.need(nb, rev)
+            bus = self.bus_ref(r, 0, "switched shunt")
+            on = True if rev <= 30 else r.int(3, 1) == 1
+            name = self.unique("shunt", f"{bus}_sw", r)
+            binit = r.num(nb - 1, 0.0)
+            if binit:
+                self.case.shunts.append(Shunt(name, bus, 0.0, binit, on))
+
+    def skip(self, kind: str) -> None:
+        n = 0
+        first = None
+        while True:
+            got = self.lines.next()
+            if got is None:
+                if n:
+                    raise CaseError(f"the file ends inside the {kind} data; is it truncated?",
+                                    self.src, self.lines.i)
+                self.eof = True
+                return
+            fields = split_record(got[1])
+            if not fields or got[1].lstrip().startswith("@!"):
+                continue
+            end = _is_end(fields)
+            if end:
+                self.eof = end == "file"
+                break
+            n += 1
+            first = first or got[0]
+        if n and kind in _UNSUPPORTED:
+            msg = (f"the file has {kind} data (from line {first}), which vscdyn does not model")
+            if not self.ignore:
+                raise CaseError(msg + "; remove it or read with ignore_unsupported=True to skip "
+                                "it (the results will then differ from PSS/E)", self.src, first)
+            warnings.warn(f"{self.src}:{first}: {msg}; skipped", stacklevel=4)
+
+
+def read_raw(path: str | Path, *, ignore_unsupported: bool = False) -> Case:
+    """Read a PSS/E RAW file into a :class:`~vscdyn.case.data.Case` (not yet validated).
+
+    Raises :class:`~vscdyn.errors.CaseError` naming the file and line for malformed data, an
+    unsupported version, a three-winding transformer, or (unless ``ignore_unsupported``) DC
+    lines, FACTS, GNE devices or induction machines.
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8", errors="replace")
+    except OSError as e:
+        raise CaseError(f"cannot read the file: {e.strerror}", str(p)) from None
+    return parse_raw(text, str(p), ignore_unsupported=ignore_unsupported)
+
+
+def parse_raw(text: str, source: str = "<raw>", *, ignore_unsupported: bool = False) -> Case:
+    """Parse RAW text; ``source`` names it in messages. See :func:`read_raw`."""
+    rd = _Reader(text, source, ignore_unsupported)
+    rev = rd.header()
+    rd.buses(rev)
+    rd.loads(rev)
+    if rev >= 31:
+        rd.fixed_shunts(rev)
+    rd.generators(rev)
+    rd.branches(rev)
+    rd.transformers(rev)
+    tail = _TAIL_31 if rev >= 31 else _TAIL_30
+    if rev >= 33:
+        tail = (*tail, "induction machine")
+    for kind in tail:
+        if rd.eof:
+            break
+        if kind == "switched shunt":
+            rd.switched_shunts(rev)
+        else:
+            rd.skip(kind)
+    rd.case.options["psse_version"] = rev
+    return rd.case
