@@ -12,6 +12,16 @@ from .errors import (
     SweepError,
     SweepSpecError,
 )
+from .metrics import (
+    SettlingResult,
+    SwingExcursion,
+    fault_dip,
+    first_negative_swing,
+    p0,
+    reduction_pct,
+    settling_time,
+    swing_metrics,
+)
 from .modes import MatrixPencilFit, Mode, dominant_mode, matrix_pencil, matrix_pencil_fit
 
 __all__ = [
@@ -30,4 +40,12 @@ __all__ = [
     "dominant_mode",
     "matrix_pencil",
     "matrix_pencil_fit",
+    "SettlingResult",
+    "SwingExcursion",
+    "fault_dip",
+    "first_negative_swing",
+    "p0",
+    "reduction_pct",
+    "settling_time",
+    "swing_metrics",
 ]
