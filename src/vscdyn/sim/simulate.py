@@ -125,6 +125,22 @@ def simulate(case: Case | Built, tf: float, events: Sequence[Event] = (), *, dt:
     _check_events(events, built.case, tf)
     sysm = built.system
     net = _Network(built)
+    # a Built is reusable: events change the network and device parameters of this run only
+    saved = [(b.model.p, {k: v.copy() for k, v in b.model.p.as_dict().items()})
+             for b in sysm.blocks]
+    sysm.set_ybus(net.ybus())
+    try:
+        return _run(built, sysm, net, events, tf, dt, integrator, tol, sync_limit_deg, progress,
+                    save_every)
+    finally:
+        for pv, vals in saved:
+            for k, v in vals.items():
+                getattr(pv, k)[:] = v
+        sysm.set_ybus(_Network(built).ybus())
+
+
+def _run(built, sysm, net, events, tf, dt, integrator, tol, sync_limit_deg, progress,
+         save_every) -> Results:
     integ = INTEGRATORS[integrator](tol=tol)
     acts: dict[float, list[Event]] = {}
     for ev in events:
@@ -187,12 +203,15 @@ def simulate(case: Case | Built, tf: float, events: Sequence[Event] = (), *, dt:
     except SimulationError as exc:
         status, message = "failed", str(exc)
         res = Results(np.array(ts), np.array(zs), sysm, status, message)
+        res.names  # outputs are computed now, with this run's parameters
         exc.results = res  # type: ignore[attr-defined]
         raise
     stats = integ.counters.as_dict()
     stats["wall_s"] = time.perf_counter() - wall
     stats["events"] = log
-    return Results(np.array(ts), np.array(zs), sysm, status, message, stats)
+    res = Results(np.array(ts), np.array(zs), sysm, status, message, stats)
+    res.names  # outputs are computed now, with this run's parameters (events may change them)
+    return res
 
 
 def _sync_indices(sysm) -> tuple[np.ndarray, list[str], np.ndarray]:
