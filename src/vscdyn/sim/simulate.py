@@ -203,14 +203,14 @@ def _run(built, sysm, net, events, tf, dt, integrator, tol, sync_limit_deg, prog
     except SimulationError as exc:
         status, message = "failed", str(exc)
         res = Results(np.array(ts), np.array(zs), sysm, status, message)
-        res.names  # outputs are computed now, with this run's parameters
+        _ = res.names  # outputs are computed now, with this run's parameters
         exc.results = res  # type: ignore[attr-defined]
         raise
     stats = integ.counters.as_dict()
     stats["wall_s"] = time.perf_counter() - wall
     stats["events"] = log
     res = Results(np.array(ts), np.array(zs), sysm, status, message, stats)
-    res.names  # outputs are computed now, with this run's parameters (events may change them)
+    _ = res.names  # outputs computed now, with this run's parameters (events change them)
     return res
 
 
