@@ -1,3 +1,3 @@
 """Synchronous machine models."""
 
-from . import gencls  # noqa: F401  (registers the model)
+from . import gencls, genrou, gensal  # noqa: F401  (registers the models)

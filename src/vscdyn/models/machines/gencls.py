@@ -7,14 +7,17 @@ Per unit on the machine base ``mbase`` (converted to the system base for the net
     I = (E' * exp(j*delta) - V) / (ra + j*x'd)            (current injected into the bus)
     te = Re(E' exp(j*delta) * conj(I))                     (air-gap power = torque, pu)
 
-``tm`` and ``vf`` are algebraic variables of the machine, ``0 = tm0 - tm`` and
-``0 = vf0 - vf``; a governor (exciter) adds ``tm_out - tm0`` (``vf_out - vf0``) to that equation,
-so that with no governor the mechanical power is constant. For GENCLS the field voltage is the
-internal EMF ``E'`` (it has no effect unless an exciter drives it).
+``tm``, ``vf`` and ``te`` are algebraic variables of the machine, ``0 = tm0 - tm``,
+``0 = vf0 - vf`` and ``0 = te(x) - te`` (``te`` is published for stabilisers); a governor
+(exciter) adds ``tm_out - tm0`` (``vf_out - vf0``) to that equation, so that with no governor
+the mechanical power is constant. For GENCLS the field voltage is the internal EMF ``E'`` (it
+has no effect unless an exciter drives it).
 ``ra`` and ``x'd`` come from the generator's source impedance (PSS/E ZSORCE) unless given.
 """
 
 from __future__ import annotations
+
+from typing import ClassVar
 
 import numpy as np
 
@@ -28,7 +31,8 @@ class GENCLS(Model):
     family = "machine"
     init_order = 10
     states = ("delta", "omega")
-    algebs = ("tm", "vf")
+    algebs = ("tm", "vf", "te")
+    dyr_params: ClassVar[tuple[str, ...]] = ("H", "D")
     links = ("vr", "vi")
     link_addresses = {"vr": "bus.{bus}.vr", "vi": "bus.{bus}.vi"}
     params = (
@@ -61,6 +65,7 @@ class GENCLS(Model):
             "omega": p.status * (v.tm - te - p.D * (v.omega - 1.0)),
             "tm": p.tm0 - v.tm,
             "vf": p.vf0 - v.vf,
+            "te": te - v.te,
             "vr": i_sys.real,
             "vi": i_sys.imag,
         }
@@ -82,6 +87,7 @@ class GENCLS(Model):
         te = (e * np.conj(i_sys)).real * self.sbase / p.mbase
         p.tm0[:] = te
         v.tm = te
+        v.te = te
 
     def outputs(self, v: VarView) -> dict[str, np.ndarray]:
         i_sys, e = self._current(v)

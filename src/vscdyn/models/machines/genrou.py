@@ -1,0 +1,125 @@
+"""Round-rotor machine with quadratic saturation (PSS/E GENROU).
+
+dyr CONs: ``T'do T''do T'qo T''qo H D Xd Xq X'd X'q X''d Xl S(1.0) S(1.2)`` (``X''q = X''d``).
+``ra`` comes from the generator's source impedance (ZSORCE). Stator, rotor motion and the
+interface are those of :mod:`._subtransient`. Rotor fluxes (all pu on ``mbase``)::
+
+    g_d1 = (x''_d - x_l)/(x'_d - x_l)        g_q1 = (x''_q - x_l)/(x'_q - x_l)
+    g_d2 = (x'_d - x''_d)/(x'_d - x_l)^2     g_q2 = (x'_q - x''_q)/(x'_q - x_l)^2
+    g_qd = (x_q - x_l)/(x_d - x_l)
+
+    psi''_d = g_d1 e'_q + (1 - g_d1) psi_kd          psi''_q = g_q1 e'_d + (1 - g_q1) psi_kq
+    |psi''| = sqrt(psi''_d^2 + psi''_q^2)             S_e = S(|psi''|)   (quadratic, S(1.0), S(1.2))
+
+    XadIfd = e'_q + (x_d - x'_d) (g_d1 i_d + g_d2 (e'_q - psi_kd)) + S_e psi''_d
+    XaqI1q = e'_d + (x_q - x'_q) (g_q2 (e'_d - psi_kq) - g_q1 i_q) + S_e g_qd psi''_q
+
+    T'do  de'_q/dt  = vf - XadIfd                    T'qo  de'_d/dt  = -XaqI1q
+    T''do dpsi_kd/dt = e'_q - psi_kd - (x'_d - x_l) i_d
+    T''qo dpsi_kq/dt = e'_d - psi_kq + (x'_q - x_l) i_q
+
+(states ``e1q``, ``e1d``, ``psikd``, ``psikq``). These are the equations of the PSS/E model as
+implemented by ANDES; saturation acts on the air-gap (subtransient) flux magnitude, on the
+d axis directly and on the q axis scaled by ``g_qd``.
+
+Initialisation: with ``E'' = V + (ra + j x''_d) I`` and ``S_e0 = S(|E''|)``, the q axis lies
+along ``E'' + j k I`` with ``k = (x_q - x''_q)/(1 + S_e0 g_qd)``; then ``e'_d = (x_q - x'_q)
+i_q - S_e0 g_qd psi''_q``, ``e'_q = psi''_d + (x'_d - x''_d) i_d`` and
+``vf0 = (1 + S_e0) psi''_d + (x_d - x''_d) i_d``.
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+import numpy as np
+
+from ..base import Param, VarView, register
+from ._subtransient import COMMON_PARAMS, SubtransientMachine
+from .saturation import quad_sat, quad_sat_coeffs
+
+
+@register
+class GENROU(SubtransientMachine):
+    name = "GENROU"
+    states = ("delta", "omega", "e1q", "e1d", "psikd", "psikq")
+    algebs = ("tm", "vf", "te")
+    dyr_params: ClassVar[tuple[str, ...]] = (
+        "Td10", "Td20", "Tq10", "Tq20", "H", "D", "xd", "xq", "xd1", "xq1", "xd2", "xl",
+        "S10", "S12")
+    params = COMMON_PARAMS + (
+        Param("Td10", unit="s", description="d-axis transient open-circuit time constant T'do",
+              positive=True),
+        Param("Td20", unit="s", description="d-axis subtransient time constant T''do",
+              positive=True),
+        Param("Tq10", unit="s", description="q-axis transient time constant T'qo",
+              positive=True),
+        Param("Tq20", unit="s", description="q-axis subtransient time constant T''qo",
+              positive=True),
+        Param("xd", description="d-axis synchronous reactance", positive=True),
+        Param("xq", description="q-axis synchronous reactance", positive=True),
+        Param("xd1", description="d-axis transient reactance x'd", positive=True),
+        Param("xq1", description="q-axis transient reactance x'q", positive=True),
+        Param("xd2", description="subtransient reactance x''d = x''q", positive=True),
+        Param("xl", 0.0, description="stator leakage reactance", nonnegative=True),
+        Param("S10", 0.0, unit="-", description="saturation factor S(1.0)", nonnegative=True),
+        Param("S12", 0.0, unit="-", description="saturation factor S(1.2)", nonnegative=True),
+    )
+
+    def check(self) -> None:
+        p = self.p
+        self.check_reactances([("xd", "xl"), ("xd1", "xl"), ("xq1", "xl"), ("xd1", "xd2"),
+                               ("xq1", "xd2")])
+        bad = p.xd2 < p.xl
+        if bad.any():
+            raise self.fail(bad, "x''d must not be smaller than xl")
+        self.gd1 = (p.xd2 - p.xl) / (p.xd1 - p.xl)
+        self.gq1 = (p.xd2 - p.xl) / (p.xq1 - p.xl)
+        self.gd2 = (p.xd1 - p.xd2) / (p.xd1 - p.xl) ** 2
+        self.gq2 = (p.xq1 - p.xd2) / (p.xq1 - p.xl) ** 2
+        self.gqd = (p.xq - p.xl) / (p.xd - p.xl)
+        self.satA, self.satB = quad_sat_coeffs(np.ones(self.n), p.S10, 1.2 * np.ones(self.n),
+                                               p.S12, self.name, self.source)
+
+    def mass(self) -> dict[str, np.ndarray]:
+        p = self.p
+        return {"omega": 2.0 * p.H, "e1q": p.Td10, "e1d": p.Tq10, "psikd": p.Td20,
+                "psikq": p.Tq20}
+
+    def _flux(self, v: VarView) -> tuple[np.ndarray, np.ndarray]:
+        psi2d = self.gd1 * v.e1q + (1.0 - self.gd1) * v.psikd
+        psi2q = self.gq1 * v.e1d + (1.0 - self.gq1) * v.psikq
+        return psi2d, psi2q
+
+    def _rotor(self, v: VarView, i_d, i_q, psi2d, psi2q) -> dict[str, np.ndarray]:
+        p = self.p
+        se = quad_sat(np.sqrt(psi2d**2 + psi2q**2), self.satA, self.satB)
+        xadifd = (v.e1q + (p.xd - p.xd1) * (self.gd1 * i_d + self.gd2 * (v.e1q - v.psikd))
+                  + se * psi2d)
+        xaqi1q = (v.e1d + (p.xq - p.xq1) * (self.gq2 * (v.e1d - v.psikq) - self.gq1 * i_q)
+                  + se * self.gqd * psi2q)
+        return {
+            "e1q": v.vf - xadifd,
+            "e1d": -xaqi1q,
+            "psikd": v.e1q - v.psikd - (p.xd1 - p.xl) * i_d,
+            "psikq": v.e1d - v.psikq + (p.xq1 - p.xl) * i_q,
+            "xadifd": xadifd,
+        }
+
+    def _init_rotor(self, v: VarView, E2, i_m) -> np.ndarray:
+        p = self.p
+        se0 = quad_sat(np.abs(E2), self.satA, self.satB)
+        k = (p.xq - p.xd2) / (1.0 + se0 * self.gqd)
+        delta = np.angle(E2 + 1j * k * i_m)
+        rot = np.exp(-1j * delta)
+        e_c, i_c = E2 * rot, i_m * rot
+        psi2d, psi2q = e_c.real, -e_c.imag
+        i_q, i_d = i_c.real, -i_c.imag
+        v.delta = delta
+        e1d = (p.xq - p.xq1) * i_q - se0 * self.gqd * psi2q
+        e1q = psi2d + (p.xd1 - p.xd2) * i_d
+        v.e1d = e1d
+        v.e1q = e1q
+        v.psikd = e1q - (p.xd1 - p.xl) * i_d
+        v.psikq = e1d + (p.xq1 - p.xl) * i_q
+        return (1.0 + se0) * psi2d + (p.xd - p.xd2) * i_d
