@@ -1,5 +1,6 @@
 """Post-processing of simulation results: modes, swing metrics, CCT, parameter sweeps."""
 
+from .cct import CCTSearch, EqualAreaResult, critical_clearing_time, smib_equal_area_cct
 from .errors import (
     AnalysisError,
     CCTBracketError,
@@ -25,6 +26,10 @@ from .metrics import (
 from .modes import MatrixPencilFit, Mode, dominant_mode, matrix_pencil, matrix_pencil_fit
 
 __all__ = [
+    "CCTSearch",
+    "EqualAreaResult",
+    "critical_clearing_time",
+    "smib_equal_area_cct",
     "AnalysisError",
     "CCTBracketError",
     "CCTError",
