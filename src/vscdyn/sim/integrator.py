@@ -53,7 +53,7 @@ class Counters:
 class Newton:
     """Modified Newton with a cached LU of ``M - d h J``."""
 
-    tol: float = 1e-8
+    tol: float = 1e-6
     max_iter: int = 12
     max_age: int = 50
     counters: Counters = field(default_factory=Counters)
@@ -62,9 +62,11 @@ class Newton:
         self.lu = None
         self.key: float | None = None
         self.age = 0
+        self.eta = 1.0
 
     def invalidate(self) -> None:
         self.lu = None
+        self.eta = 1.0
 
     def _factor(self, sys: System, z: np.ndarray, t: float, dh: float) -> None:
         J = sys.jacobian(z, t)
@@ -82,7 +84,12 @@ class Newton:
 
     def solve(self, sys: System, z0: np.ndarray, t: float, dh: float,
               resid) -> np.ndarray:
-        """Solve ``resid(z) = 0`` where ``resid`` has Jacobian ``M - dh J``."""
+        """Solve ``resid(z) = 0`` where ``resid`` has Jacobian ``M - dh J``.
+
+        Convergence test of Hairer & Wanner (IV.8): with the contraction rate ``theta``
+        estimated from successive increments, ``eta = theta/(1 - theta)`` bounds the remaining
+        error by ``eta*|dz|``; the first iteration uses the rate of the previous solve.
+        """
         fresh = False
         if self.lu is None or self.key is None or abs(self.key - dh) > 1e-12 * abs(dh) \
                 or self.age >= self.max_age:
@@ -92,6 +99,7 @@ class Newton:
             z = z0.copy()
             prev = None
             ok = False
+            eta = max(self.eta, 1e-4) ** 0.8
             for _it in range(self.max_iter):
                 R = resid(z)
                 self.counters.nfev += 1
@@ -101,20 +109,20 @@ class Newton:
                 dz = self.lu.solve(-R)
                 z += dz
                 nd = float(np.max(np.abs(dz))) if dz.size else 0.0
-                if nd <= self.tol:
+                if prev is not None:
+                    theta = nd / prev if prev > 0 else 0.0
+                    if theta > 0.9:
+                        break
+                    eta = theta / (1.0 - theta)
+                if eta * nd <= self.tol or nd <= 1e-3 * self.tol:
                     ok = True
                     break
-                if prev is not None:
-                    rate = nd / prev
-                    if rate > 0.9:
-                        break
-                    if rate < 1.0 and rate / (1.0 - rate) * nd <= self.tol:
-                        ok = True
-                        break
                 prev = nd
             if ok:
+                self.eta = eta
                 self.age += 1
                 return z
+            self.eta = 1.0
             if fresh:
                 break
             self._factor(sys, z0, t, dh)
@@ -133,7 +141,7 @@ class TRBDF2:
     name = "trbdf2"
     order = 2
 
-    def __init__(self, tol: float = 1e-8):
+    def __init__(self, tol: float = 1e-6):
         self.newton = Newton(tol=tol)
         self.counters = self.newton.counters
         self._zdot: np.ndarray | None = None
@@ -178,7 +186,7 @@ class BackwardEuler:
     name = "be"
     order = 1
 
-    def __init__(self, tol: float = 1e-8):
+    def __init__(self, tol: float = 1e-6):
         self.newton = Newton(tol=tol)
         self.counters = self.newton.counters
         self._zdot: np.ndarray | None = None
