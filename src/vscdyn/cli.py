@@ -75,8 +75,7 @@ def _progress(tf: float, label: str = "sim"):
                file=sys.stderr, disable=None)
 
     def cb(t: float) -> None:
-        bar.n = min(t, tf)
-        bar.refresh()
+        bar.update(min(t, tf) - bar.n)  # tqdm throttles redrawing (mininterval)
 
     return cb, bar.close
 

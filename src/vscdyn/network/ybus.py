@@ -7,7 +7,7 @@ Branch pi model with the ideal transformer ``t = tap*exp(j*shift)`` at the from 
     Y_ff = (y_s + j b/2) / |t|^2      Y_ft = -y_s / conj(t)
     Y_tf = -y_s / t                   Y_tt =  y_s + j b/2
 
-Shunts add ``(g_mw - j b_mvar)/S_b`` on the diagonal (``b_mvar`` injected at 1 pu, i.e.
+Shunts add ``(g_mw + j b_mvar)/S_b`` on the diagonal (``b_mvar`` injected at 1 pu, i.e.
 capacitive positive).
 """
 
@@ -60,7 +60,7 @@ def shunt_admittance(case: Case) -> np.ndarray:
     y = np.zeros(len(idx), dtype=complex)
     for sh in case.shunts:
         if sh.status:
-            y[idx[sh.bus]] += complex(sh.g_mw, -sh.b_mvar) / case.base_mva
+            y[idx[sh.bus]] += complex(sh.g_mw, sh.b_mvar) / case.base_mva
     return y
 
 
