@@ -253,7 +253,7 @@ def _newton(net: _Net, V: np.ndarray, pv: np.ndarray, pq: np.ndarray, s_gen: np.
         vm = np.abs(V)
         Ibus = Y @ V
         dV = sp.diags(V)
-        dVn = sp.diags(V / vm)
+        dVn = sp.diags(np.divide(V, vm, out=np.zeros_like(V), where=vm > 0))
         dS_dVa = 1j * dV @ (sp.diags(Ibus) - Y @ dV).conj()
         dS_dVm = dV @ (Y @ dVn).conj() + sp.diags(np.conj(Ibus)) @ dVn
         dS_dVm = dS_dVm + sp.diags(net.s_i + 2 * net.s_y * vm)  # voltage-dependent loads
@@ -413,7 +413,10 @@ def _result(case: Case, net: _Net, V: np.ndarray, it: int, err: float, worst: st
                            np.array([g.p_max for g in gens]))
         else:
             p[js] = [g.p_mw for g in gens]
-        if kinds[k] == "PQ" and net.case.buses[k].name not in limited:
+        side = limited.get(net.names[k])
+        if side:  # held at its limits: each generator at its own limit
+            q[js] = [g.q_max if side == "max" else g.q_min for g in gens]
+        elif kinds[k] == "PQ":
             q[js] = [g.q_mvar for g in gens]
         else:
             q[js] = _split(sg[k].imag, np.array([g.q_min for g in gens]),
