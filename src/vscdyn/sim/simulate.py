@@ -173,7 +173,11 @@ def _run(built, sysm, net, events, tf, dt, integrator, tol, sync_limit_deg, prog
             if t_next - t < 1e-9 and t_next < tf:  # a sliver before an event
                 t = t_next
                 continue
-            z = integ.step(sysm, t, z, t_next - t)
+            sysm.freeze_limits(z, t)
+            try:
+                z = integ.step(sysm, t, z, t_next - t)
+            finally:
+                sysm.release_limits()
             sysm.clip_limits(z)
             t = t_next
             k_step += 1

@@ -32,6 +32,7 @@ class Block:
     pos: dict[str, int]
     n_own: int
     nw_rows: list[tuple[int, np.ndarray, np.ndarray]]  # (local row, lower, upper)
+    frozen: list[np.ndarray] | None = None  # limit status held during a step (freeze_limits)
 
 
 class System:
@@ -116,11 +117,34 @@ class System:
         pos = b.pos
         for name, val in r.items():
             R[pos[name]] = val
-        for k, lo, hi in b.nw_rows:
+        for j, (k, lo, hi) in enumerate(b.nw_rows):
             x = u[k]
             f = R[k]
-            R[k] = np.where(((x >= hi) & (f > 0)) | ((x <= lo) & (f < 0)), 0.0, f)
+            stop = (((x >= hi) & (f > 0)) | ((x <= lo) & (f < 0)) if b.frozen is None
+                    else b.frozen[j])
+            R[k] = np.where(stop, 0.0, f)
         return R
+
+    def freeze_limits(self, z: np.ndarray, t: float) -> None:
+        """Fix which non-windup states are held at a limit, from the point ``z``, until
+        :meth:`release_limits`. The integrator's Newton iteration then solves a smooth system
+        (a status that switched inside the iteration could chatter without converging); a
+        state that crosses its limit during the step is clipped afterwards."""
+        for b in self.blocks:
+            if not b.nw_rows:
+                continue
+            b.frozen = None
+            u = z[b.gidx]
+            R = np.zeros_like(u)
+            for name, val in b.model.residual(VarView(u, b.pos), t).items():
+                R[b.pos[name]] = val
+            b.frozen = [((u[k] >= hi) & (R[k] > 0)) | ((u[k] <= lo) & (R[k] < 0))
+                        for k, lo, hi in b.nw_rows]
+
+    def release_limits(self) -> None:
+        """Return to evaluating the limit status at every call (see :meth:`freeze_limits`)."""
+        for b in self.blocks:
+            b.frozen = None
 
     def residual(self, z: np.ndarray, t: float) -> np.ndarray:
         """``F(z, t)``."""

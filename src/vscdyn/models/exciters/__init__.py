@@ -1,0 +1,3 @@
+"""Excitation system models."""
+
+from . import dc, sexs  # noqa: F401  (registers the models)

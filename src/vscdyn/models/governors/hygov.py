@@ -1,0 +1,95 @@
+"""Hydro turbine-governor (PSS/E HYGOV).
+
+dyr CONs: ``R r Tr Tf Tg VELM GMAX GMIN TW At Dturb qNL``. Per unit on the machine base,
+``dw = omega - 1``::
+
+    Tf de/dt = pref - dw - R c - e                          (filtered error; Tf > 0)
+    dc/dt    = clip((1/r) (de/dt + e/Tr), -VELM, VELM),  GMIN <= c <= GMAX
+               (the PI governor (1 + s Tr)/(r Tr s) with velocity and position limits;
+               c is the desired gate, non-windup)
+    Tg dg/dt = c - g                                        (gate servo)
+    TW dq/dt = 1 - h,   h = (q/g)^2                         (water column: flow q, head h)
+    pm = At h (q - qNL) - Dturb dw g
+
+(states ``e``, ``c``, ``g``, ``q``). ``pref`` is PSS/E's speed/load reference ``nref``: in
+steady state ``c = (pref - dw)/R``, so the gate droop is ``1/R`` and the power droop
+``At/R``. Initialisation: ``h = 1``, ``q = tm0/At + qNL``, ``g = c = q`` (within
+``[GMIN, GMAX]``), ``e = 0``, ``pref = R c``.
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+import numpy as np
+
+from ..base import InitContext, Param, VarView, register
+from ._base import BASE_PARAMS, GovernorBase
+
+
+@register
+class HYGOV(GovernorBase):
+    name = "HYGOV"
+    states = ("e", "c", "g", "q")
+    nonwindup = {"c": ("GMIN", "GMAX")}
+    dyr_params: ClassVar[tuple[str, ...]] = (
+        "R", "r", "Tr", "Tf", "Tg", "VELM", "GMAX", "GMIN", "TW", "At", "Dturb", "qNL")
+    params = BASE_PARAMS + (
+        Param("R", description="permanent droop", positive=True),
+        Param("r", description="temporary droop", positive=True),
+        Param("Tr", unit="s", description="governor time constant", positive=True),
+        Param("Tf", unit="s", description="filter time constant", positive=True),
+        Param("Tg", 0.0, unit="s", description="servo time constant", nonnegative=True),
+        Param("VELM", description="gate velocity limit (pu/s)", positive=True),
+        Param("GMAX", description="maximum gate opening"),
+        Param("GMIN", description="minimum gate opening"),
+        Param("TW", unit="s", description="water inertia time constant", positive=True),
+        Param("At", 1.0, description="turbine gain", positive=True),
+        Param("Dturb", 0.0, description="turbine damping"),
+        Param("qNL", 0.0, description="no-load flow"),
+    )
+    output_names = ("pm", "g", "q")
+
+    def check(self) -> None:
+        bad = self.p.GMIN > self.p.GMAX
+        if bad.any():
+            raise self.fail(bad, "GMIN > GMAX")
+
+    def mass(self) -> dict[str, np.ndarray]:
+        p = self.p
+        return {"e": p.Tf, "g": p.Tg, "q": p.TW}
+
+    def _pm(self, v: VarView) -> np.ndarray:
+        p = self.p
+        g = np.maximum(v.g, 1e-6)
+        h = (v.q / g) ** 2
+        return p.At * h * (v.q - p.qNL) - p.Dturb * (v.omega - 1.0) * v.g
+
+    def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
+        p = self.p
+        dw = v.omega - 1.0
+        f_e = p.pref - dw - p.R * v.c - v.e
+        vel = (f_e / p.Tf + v.e / p.Tr) / p.r
+        g = np.maximum(v.g, 1e-6)
+        return {
+            "e": f_e,
+            "c": np.clip(vel, -p.VELM, p.VELM),
+            "g": v.c - v.g,
+            "q": 1.0 - (v.q / g) ** 2,
+            "tm": self._pm(v) - p.tm0,
+        }
+
+    def init(self, v: VarView, ctx: InitContext) -> None:
+        p = self.p
+        tm0 = np.array(v.tm, dtype=float)
+        q0 = tm0 / p.At + p.qNL
+        self.check_limit("gate opening", q0, p.GMIN, p.GMAX)
+        p.tm0[:] = tm0
+        v.e = np.zeros(self.n)
+        v.c = q0
+        v.g = q0
+        v.q = q0
+        p.pref[:] = p.R * q0
+
+    def outputs(self, v: VarView) -> dict[str, np.ndarray]:
+        return {"pm": self._pm(v), "g": v.g, "q": v.q}
