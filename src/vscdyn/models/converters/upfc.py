@@ -1,0 +1,448 @@
+r"""Unified power flow controller (paper section 5, eq. 16; MODELS.md sections 5 and 6).
+
+Two converters share one DC link. The shunt converter hangs on bus ``i`` (``bus``) through its
+coupling transformer ``R_sh + jX_sh``; the series converter sits between bus ``i`` and the
+UPFC's output node ``j`` (``node``) through ``R_s + jX_s``; the line runs on from ``j``.
+Rectifier convention: a branch current flows from the AC side into its converter.
+
+**Branches and DC link** (network frame, currents stored there, ``w = 1``)::
+
+    (X_sh/w_b) di_sh/dt = V_i - (R_sh + j X_sh) i_sh - V_dc u_sh e^{j theta}
+    (X_s/w_b)  di_s/dt  = V_i - V_j - (R_s + j X_s) i_s - V_dc u_s e^{j theta}
+    2 H_dc dV_dc/dt     = Re(u_sh conj(i_sh')) + Re(u_s conj(i_s')) - V_dc/R_dc
+
+``x' = x e^{-j theta}`` is the local d-q view; ``theta`` is the angle of the *measured* bus-``i``
+voltage. The network sees the injections ``-(i_sh + i_s)`` at bus ``i`` and ``+i_s`` at ``j``.
+
+**Measurement** (MODELS.md section 1): the controller sees ``V_i`` and ``V_j`` through
+``T_m dVm/dt = V - Vm`` (complex, network frame); ``theta = angle(Vm_i)``, ``E_i = |Vm_i|``,
+``e_j = Vm_j e^{-j theta}``. ``T_m = 0`` makes the measurement ideal (the filter states become
+algebraic), which destabilises the converter for ``r = 0`` (a test shows it).
+
+**Outer loops** (Fig. 3, MODELS.md section 6, erratum E3), PI blocks (the law of
+:func:`~vscdyn.control.blocks.pi_aw`, with limits on complex magnitudes)::
+
+    P_L + j Q_L = e_j conj(i_s')                        (power into the line at node j)
+    i_ds*  =  Kp_p (P_ref - P_L) + xi_p
+    i_qs*  = -(Kp_q (Q_ref - Q_L) + xi_q)               (Q_L falls as i_qs rises)
+    i_dsh* =  Kp_dc (V_dc* - V_dc) + xi_dc - ff P_s/E_i (P_s: series converter's DC power)
+    i_qsh* =  Kp_v (V_ref - E_i) + xi_v
+
+Current references are limited in magnitude, ``|i_sh*| <= ish_max`` (shunt-current limit,
+1.0 pu) and ``|i_s*| <= is_max``.
+
+**Inner control** (the controller slot): the energy-function law, eq. (16), per branch::
+
+    u_dsh = (1/x5*) [ E_i - R_sh i_dsh* + X_sh i_qsh* + r1 (i_dsh - i_dsh*) ]
+    u_qsh = (1/x5*) [     - R_sh i_qsh* - X_sh i_dsh* + r2 (i_qsh - i_qsh*) ]
+    u_ds  = (1/x5*) [ E_i - e_dj - R_s i_ds* + X_s i_qs* + r3 (i_ds - i_ds*) ]
+    u_qs  = (1/x5*) [     - e_qj - R_s i_qs* - X_s i_ds* + r4 (i_qs - i_qs*) ]
+
+(:class:`~vscdyn.control.inner.EnergyFunctionController` with ``e = E_i`` for the shunt branch
+and ``e = E_i - e_j`` for the series branch; ``x5* = V_dc*`` or the measured ``V_dc``, erratum
+E5; ``r1..r4`` from the paper's ratios by :func:`added_resistance`, erratum E4), or the
+conventional PI current control (:class:`~vscdyn.control.inner.PICurrentController`, MODELS.md
+section 7) with internal-model gains of bandwidth ``a_pi``.
+
+**Limits**: ``|u_sh| <= u_max``, ``|u_s| <= min(u_max, vs_max/V_dc)`` (so ``|V_dc u_s| <= 0.2``),
+with a smooth knee from ``knee*limit`` (default 0.9) so that the Newton iteration tolerates a
+limit switching on within a time step (:func:`_limit`; ``knee = 1``: hard limit).
+**Anti-windup** by back-calculation, continuous in the state (no switching): each outer
+integrator is driven, besides ``Ki*err``, by ``k_aw`` times the current shortfall
+``(i* - i*_unlimited) + V_dc (u_cmd - u)/(R + jX)`` of its branch (the second term is the
+current the voltage limit keeps from flowing); the inner PI integrators get
+``a_pi V_dc (u_cmd - u)``.
+
+**Energy function** (section 5, eqs. 7-11): ``w = 0.5 x^T D x`` with
+``D = diag(X_sh/w_b, X_sh/w_b, X_s/w_b, X_s/w_b, 2 H_dc)``::
+
+    dw/dt = Re(V_i conj(i_sh)) + Re((V_i - V_j) conj(i_s))
+            - R_sh |i_sh|^2 - R_s |i_s|^2 - V_dc^2/R_dc
+
+(the frame-free form of MODELS.md's ``e_i (i_dsh + i_ds) - (e_dj i_ds + e_qj i_qs) - ...``).
+``w_err = 0.5 (x - x*)^T D (x - x*)`` with ``x* = [i_sh*, i_s*, V_dc*]``.
+
+Initialisation from the UPFC power flow (:mod:`vscdyn.network.upfc_pf`), which sets ``p_ref``,
+``q_ref``, ``v_ref`` and ``q_sh0``: ``i_s = conj((P_ref + jQ_ref)/V_j)``, the series voltage
+``V_i - V_j - (R_s + jX_s) i_s``; the shunt current has reactive power ``q_sh0`` and the active
+power that closes the DC link's balance exactly (a quadratic); references equal the currents,
+integrators hold the references: every residual is zero.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from types import SimpleNamespace
+from typing import Any, ClassVar
+
+import numpy as np
+
+from ...control.inner import (
+    EnergyFunctionController,
+    PICurrentController,
+    added_resistance,
+    imc_gains,
+)
+from ...errors import CaseError, InitializationError
+from ..base import InitContext, Model, Param, VarView, register
+
+CONTROLLER_OPTIONS = ("ef", "pi")
+DC_VOLTAGE_OPTIONS = ("reference", "measured")
+R_BASIS_OPTIONS = ("branch", "base")
+#: keys of a device dict that are not numeric parameters
+DEVICE_KEYS = ("model", "name", "bus", "node", "line", "controller", "dc_voltage", "r_basis")
+
+
+@register
+class UPFC(Model):
+    """The UPFC; see the module docstring. Options (per model object, all instances):
+    ``controller`` ("ef" energy function, or "pi"), ``dc_voltage`` ("reference" = the paper's
+    ``x5*``, or "measured", erratum E5), ``r_basis`` ("branch" or "base", erratum E4)."""
+
+    name = "UPFC"
+    kind = "upfc"
+    family = "converter"
+    init_order = 80
+    states = (
+        "ishr", "ishi",  # shunt branch current, network frame
+        "isr", "isi",  # series branch current, network frame
+        "vdc",  # DC-link voltage
+        "vmir", "vmii", "vmjr", "vmji",  # measured (filtered) V_i and V_j, network frame
+        "xi_p", "xi_q", "xi_dc", "xi_v",  # outer PI integrators (line P, line Q, V_dc, |V_i|)
+        "xi_dsh", "xi_qsh", "xi_ds", "xi_qs",  # inner PI integrators (controller "pi" only)
+    )
+    links = ("vr", "vi", "vrj", "vij")
+    link_addresses: ClassVar[dict[str, str]] = {
+        "vr": "bus.{bus}.vr", "vi": "bus.{bus}.vi",
+        "vrj": "bus.{node}.vr", "vij": "bus.{node}.vi"}
+    params = (
+        Param("R_sh", 0.005, description="shunt transformer resistance", nonnegative=True),
+        Param("X_sh", 0.15, description="shunt transformer reactance", positive=True),
+        Param("R_s", 0.0033, description="series transformer resistance", nonnegative=True),
+        Param("X_s", 0.10, description="series transformer reactance", positive=True),
+        Param("H_dc", 0.005, unit="s", description="DC-link stored energy / S_b", positive=True),
+        Param("R_dc", 100.0, description="DC loss resistance", positive=True),
+        Param("vdc_ref", 1.0, description="DC voltage reference V_dc* (the paper's x5*)",
+              positive=True),
+        Param("T_m", 0.002, unit="s", description="measurement filter time constant",
+              nonnegative=True),
+        Param("u_max", 1.0, unit="-", description="modulation limit |u|", positive=True),
+        Param("vs_max", 0.2, description="series injection limit |V_dc u_s|", positive=True),
+        Param("ish_max", 1.0, description="shunt current limit |i_sh*|", positive=True),
+        Param("is_max", 2.0, description="series current reference limit |i_s*| (not in the "
+              "paper: it bounds the line-power loops; L4 carries 1.25 pu in paper3m)",
+              positive=True),
+        Param("kp_p", 0.5, description="line-P PI proportional gain (pu current / pu power)"),
+        Param("ki_p", 20.0, unit="1/s", description="line-P PI integral gain"),
+        Param("kp_q", 0.5, description="line-Q PI proportional gain"),
+        Param("ki_q", 20.0, unit="1/s", description="line-Q PI integral gain"),
+        Param("kp_dc", 1.0, description="DC-voltage PI proportional gain"),
+        Param("ki_dc", 20.0, unit="1/s", description="DC-voltage PI integral gain"),
+        Param("kp_v", 0.0, description="bus-voltage PI proportional gain"),
+        Param("ki_v", 100.0, unit="1/s", description="bus-voltage PI integral gain"),
+        Param("knee", 0.9, unit="-", description="limiters bend smoothly from knee*limit to "
+              "the limit (1: hard limit)", positive=True),
+        Param("k_aw", 50.0, unit="1/s", description="anti-windup back-calculation gain",
+              nonnegative=True),
+        Param("ff", 0.0, unit="-", description="1: feed the series converter's power forward "
+              "into i_dsh*", nonnegative=True),
+        Param("r1", 0.0, unit="-", description="added resistance ratio, shunt d (E4)",
+              nonnegative=True),
+        Param("r2", 0.0, unit="-", description="added resistance ratio, shunt q (E4)",
+              nonnegative=True),
+        Param("r3", 0.0, unit="-", description="added resistance ratio, series d (E4)",
+              nonnegative=True),
+        Param("r4", 0.0, unit="-", description="added resistance ratio, series q (E4)",
+              nonnegative=True),
+        Param("a_pi", 200.0, unit="1/s", description="PI current-loop bandwidth (controller pi)",
+              positive=True),
+        Param("p_ref", np.nan, description="line active power reference at node j (set by the "
+              "UPFC power flow)"),
+        Param("q_ref", np.nan, description="line reactive power reference at node j (set by "
+              "the UPFC power flow)"),
+        Param("v_ref", np.nan, description="bus-i voltage reference (set by the UPFC power "
+              "flow; |V_i| if absent)"),
+        Param("q_sh0", np.nan, description="reactive power drawn by the shunt branch at the "
+              "initial point (set by the UPFC power flow)"),
+    )
+    output_names = ("i_dsh", "i_qsh", "i_ds", "i_qs", "vdc", "v_inj", "p_line", "q_line",
+                    "p_sh", "q_sh", "w", "dw", "w_err", "sat_vs", "sat_ush", "sat_ish")
+
+    def __init__(self, names: list[str], values: list[dict[str, Any]],
+                 attrs: list[dict[str, str]] | None = None, source: str | None = None, *,
+                 controller: str = "ef", dc_voltage: str = "reference",
+                 r_basis: str = "branch"):
+        for opt, val, allowed in (("controller", controller, CONTROLLER_OPTIONS),
+                                  ("dc_voltage", dc_voltage, DC_VOLTAGE_OPTIONS),
+                                  ("r_basis", r_basis, R_BASIS_OPTIONS)):
+            if val not in allowed:
+                raise CaseError(f"UPFC {', '.join(names)}: {opt} must be one of {allowed}, "
+                                f"got {val!r}", source)
+        self.controller = controller
+        self.dc_voltage = dc_voltage
+        self.r_basis = r_basis
+        super().__init__(names, values, attrs, source)
+        self._ff = bool(np.any(self.p.ff != 0))
+
+    # ------------------------------------------------------------------ masses
+    def mass(self) -> dict[str, np.ndarray]:
+        p = self.p
+        return {"ishr": p.X_sh / self.w_b, "ishi": p.X_sh / self.w_b,
+                "isr": p.X_s / self.w_b, "isi": p.X_s / self.w_b, "vdc": 2.0 * p.H_dc,
+                "vmir": p.T_m, "vmii": p.T_m, "vmjr": p.T_m, "vmji": p.T_m}
+
+    # --------------------------------------------------------------- controllers
+    def _controllers(self):
+        p = self.p
+        if self.controller == "ef":
+            r = [added_resistance(ratio, R, self.r_basis)
+                 for ratio, R in ((p.r1, p.R_sh), (p.r2, p.R_sh), (p.r3, p.R_s), (p.r4, p.R_s))]
+            return (EnergyFunctionController(r[0], r[1], self.dc_voltage),
+                    EnergyFunctionController(r[2], r[3], self.dc_voltage))
+        kp_sh, ki_sh = imc_gains(p.R_sh, p.X_sh, self.w_b, p.a_pi)
+        kp_s, ki_s = imc_gains(p.R_s, p.X_s, self.w_b, p.a_pi)
+        return PICurrentController(kp_sh, ki_sh), PICurrentController(kp_s, ki_s)
+
+    def _signals(self, v: VarView) -> SimpleNamespace:
+        """Every intermediate quantity of the equations (used by residual and outputs).
+
+        The outer PI blocks are written out here rather than through :func:`pi_aw` because
+        their limits act on complex magnitudes (``|i*| <= limit``), not per axis; the law is
+        the same (``y = Kp err + xi``, ``xi' = Ki err + k_aw (y - y_un)``). Kept lean: this runs
+        several times per time step (numpy overhead dominates for a few instances).
+        """
+        p = self.p
+        s = SimpleNamespace()
+        s.Vi = v.vr + 1j * v.vi
+        s.Vj = v.vrj + 1j * v.vij
+        Vmi = v.vmir + 1j * v.vmii
+        E = np.abs(Vmi)
+        Es = np.maximum(E, 1e-6)
+        s.E = E
+        s.rot = rot = Vmi.conjugate() / Es  # e^{-j theta}
+        s.ish_n = v.ishr + 1j * v.ishi
+        s.is_n = v.isr + 1j * v.isi
+        s.ish = ish = s.ish_n * rot
+        s.is_ = is_ = s.is_n * rot
+        ej = (v.vmjr + 1j * v.vmji) * rot
+        s.vdc = vdc = v.vdc
+        # --- outer loops (Fig. 3)
+        s_line = ej * is_.conjugate()
+        err_p = p.p_ref - s_line.real
+        err_q = p.q_ref - s_line.imag
+        is_ref_un = (p.kp_p * err_p + v.xi_p) - 1j * (p.kp_q * err_q + v.xi_q)
+        s.is_ref, s.sat_is = _limit(is_ref_un, p.is_max, 1.0)
+        err_dc = p.vdc_ref - vdc
+        err_v = p.v_ref - E
+        ish_ref_un = (p.kp_dc * err_dc + v.xi_dc) + 1j * (p.kp_v * err_v + v.xi_v)
+        if self._ff:
+            # the series converter's DC power, estimated as Re((E - e_j) conj(i_s)) - R_s|i_s|^2
+            ps_ff = ((E - ej) * is_.conjugate()).real - p.R_s * (is_.real ** 2 + is_.imag ** 2)
+            ish_ref_un = ish_ref_un - p.ff * ps_ff / Es
+        s.ish_ref, s.sat_ish = _limit(ish_ref_un, p.ish_max, 1.0)
+        # --- inner control (the controller slot)
+        c_sh, c_s = self._controllers()
+        u_sh_cmd, d_sh = c_sh.modulation(E + 0j, ish, s.ish_ref, vdc, p.vdc_ref, p.R_sh,
+                                         p.X_sh, 1.0, {"xi_d": v.xi_dsh, "xi_q": v.xi_qsh})
+        u_s_cmd, d_s = c_s.modulation(E - ej, is_, s.is_ref, vdc, p.vdc_ref, p.R_s, p.X_s, 1.0,
+                                      {"xi_d": v.xi_ds, "xi_q": v.xi_qs})
+        s.u_sh, s.sat_ush = _limit(u_sh_cmd, p.u_max, p.knee)
+        umax_s = np.minimum(p.u_max, p.vs_max / np.maximum(np.abs(vdc), 1e-3))
+        s.u_s, s.sat_vs = _limit(u_s_cmd, umax_s, p.knee)
+        dv_sh = vdc * (u_sh_cmd - s.u_sh)  # voltage the limit withholds (local frame)
+        dv_s = vdc * (u_s_cmd - s.u_s)
+        # --- anti-windup (back-calculation on the current shortfall)
+        short_s = (s.is_ref - is_ref_un) + dv_s / (p.R_s + 1j * p.X_s)
+        short_sh = (s.ish_ref - ish_ref_un) + dv_sh / (p.R_sh + 1j * p.X_sh)
+        s.dxi = {
+            "xi_p": p.ki_p * err_p + p.k_aw * short_s.real,
+            "xi_q": p.ki_q * err_q - p.k_aw * short_s.imag,
+            "xi_dc": p.ki_dc * err_dc + p.k_aw * short_sh.real,
+            "xi_v": p.ki_v * err_v + p.k_aw * short_sh.imag,
+        }
+        if self.controller == "pi":
+            s.dxi.update({"xi_dsh": d_sh["xi_d"] + p.a_pi * dv_sh.real,
+                          "xi_qsh": d_sh["xi_q"] + p.a_pi * dv_sh.imag,
+                          "xi_ds": d_s["xi_d"] + p.a_pi * dv_s.real,
+                          "xi_qs": d_s["xi_q"] + p.a_pi * dv_s.imag})
+        return s
+
+    # ----------------------------------------------------------------- residual
+    def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
+        p = self.p
+        s = self._signals(v)
+        back = np.conj(s.rot)  # e^{j theta}
+        f_sh = s.Vi - (p.R_sh + 1j * p.X_sh) * s.ish_n - s.vdc * s.u_sh * back
+        f_s = s.Vi - s.Vj - (p.R_s + 1j * p.X_s) * s.is_n - s.vdc * s.u_s * back
+        f_dc = ((s.u_sh * np.conj(s.ish)).real + (s.u_s * np.conj(s.is_)).real
+                - s.vdc / p.R_dc)
+        inj_i = -(s.ish_n + s.is_n)
+        out = {
+            "ishr": f_sh.real, "ishi": f_sh.imag, "isr": f_s.real, "isi": f_s.imag,
+            "vdc": f_dc,
+            "vmir": v.vr - v.vmir, "vmii": v.vi - v.vmii,
+            "vmjr": v.vrj - v.vmjr, "vmji": v.vij - v.vmji,
+            "vr": inj_i.real, "vi": inj_i.imag, "vrj": s.is_n.real, "vij": s.is_n.imag,
+        }
+        out.update(s.dxi)
+        return out
+
+    # ------------------------------------------------------------------ outputs
+    def energy(self, v: VarView) -> tuple[np.ndarray, np.ndarray]:
+        """``w`` and the analytic ``dw/dt`` (module docstring, section 5)."""
+        p = self.p
+        ish = v.ishr + 1j * v.ishi
+        is_ = v.isr + 1j * v.isi
+        Vi = v.vr + 1j * v.vi
+        Vj = v.vrj + 1j * v.vij
+        w = (0.5 * p.X_sh / self.w_b * np.abs(ish) ** 2 + 0.5 * p.X_s / self.w_b * np.abs(is_) ** 2
+             + p.H_dc * v.vdc ** 2)
+        dw = ((Vi * np.conj(ish)).real + ((Vi - Vj) * np.conj(is_)).real
+              - p.R_sh * np.abs(ish) ** 2 - p.R_s * np.abs(is_) ** 2 - v.vdc ** 2 / p.R_dc)
+        return w, dw
+
+    def outputs(self, v: VarView) -> dict[str, np.ndarray]:
+        p = self.p
+        s = self._signals(v)
+        w, dw = self.energy(v)
+        w_err = (0.5 * p.X_sh / self.w_b * np.abs(s.ish - s.ish_ref) ** 2
+                 + 0.5 * p.X_s / self.w_b * np.abs(s.is_ - s.is_ref) ** 2
+                 + p.H_dc * (s.vdc - p.vdc_ref) ** 2)
+        s_line = s.Vj * np.conj(s.is_n) * self.sbase
+        s_sh = s.Vi * np.conj(s.ish_n) * self.sbase
+        one = np.ones_like(w)
+        return {
+            "i_dsh": s.ish.real, "i_qsh": s.ish.imag, "i_ds": s.is_.real, "i_qs": s.is_.imag,
+            "vdc": s.vdc, "v_inj": np.abs(s.vdc * s.u_s),
+            "p_line": s_line.real, "q_line": s_line.imag, "p_sh": s_sh.real, "q_sh": s_sh.imag,
+            "w": w, "dw": dw, "w_err": w_err,
+            "sat_vs": s.sat_vs * one, "sat_ush": s.sat_ush * one, "sat_ish": s.sat_ish * one,
+        }
+
+    # ------------------------------------------------------------------- init
+    def init(self, v: VarView, ctx: InitContext) -> None:
+        p = self.p
+        for par in ("p_ref", "q_ref", "q_sh0"):
+            bad = ~np.isfinite(getattr(p, par))
+            if bad.any():
+                raise InitializationError(
+                    f"UPFC {', '.join(np.array(self.names)[bad])}: {par} is not set; solve the "
+                    "power flow with vscdyn.network.upfc_pf.upfc_power_flow, which sets the "
+                    "UPFC's references and initial point")
+        Vi = v.vr + 1j * v.vi
+        Vj = v.vrj + 1j * v.vij
+        E = np.abs(Vi)
+        p.v_ref[:] = np.where(np.isfinite(p.v_ref), p.v_ref, E)
+        is_n = np.conj((p.p_ref + 1j * p.q_ref) / Vj)
+        vs_n = Vi - Vj - (p.R_s + 1j * p.X_s) * is_n
+        vdc = p.vdc_ref.copy()
+        ps = (vs_n * np.conj(is_n)).real  # series converter's power into the DC link
+        a = p.R_sh / E ** 2
+        d = vdc ** 2 / p.R_dc - ps  # active power the shunt converter must deliver to DC
+        c = d + a * p.q_sh0 ** 2
+        disc = 1.0 - 4.0 * a * c
+        if (disc < 0).any():
+            raise self.fail(disc < 0, "the shunt converter cannot supply the DC link's power "
+                            "at this operating point")
+        psh = np.where(a > 0, (1.0 - np.sqrt(np.maximum(disc, 0.0))) / (2.0 * np.where(
+            a > 0, a, 1.0)), c)
+        ish_n = np.conj((psh + 1j * p.q_sh0) / Vi)
+        vsh_n = Vi - (p.R_sh + 1j * p.X_sh) * ish_n
+        rot = np.conj(Vi) / E
+        self._check_limits(vs_n, ish_n, is_n, vsh_n / vdc, vs_n / vdc)
+        v.ishr, v.ishi = ish_n.real, ish_n.imag
+        v.isr, v.isi = is_n.real, is_n.imag
+        v.vdc = vdc
+        v.vmir, v.vmii, v.vmjr, v.vmji = Vi.real, Vi.imag, Vj.real, Vj.imag
+        ish, is_ = ish_n * rot, is_n * rot
+        v.xi_p = is_.real
+        v.xi_q = -is_.imag
+        ps_ff = ((E - Vj * rot) * np.conj(is_)).real - p.R_s * np.abs(is_) ** 2
+        v.xi_dc = ish.real + p.ff * ps_ff / E
+        v.xi_v = ish.imag
+        if self.controller == "pi":
+            c_sh, c_s = self._controllers()
+            one = np.ones_like(E)
+            x_sh = c_sh.init_states(E + 0j, ish, vdc, p.R_sh, p.X_sh, one)
+            x_s = c_s.init_states(E - Vj * rot, is_, vdc, p.R_s, p.X_s, one)
+            v.xi_dsh, v.xi_qsh = x_sh["xi_d"], x_sh["xi_q"]
+            v.xi_ds, v.xi_qs = x_s["xi_d"], x_s["xi_q"]
+        else:
+            for k in ("xi_dsh", "xi_qsh", "xi_ds", "xi_qs"):
+                setattr(v, k, np.zeros(self.n))
+
+    def _check_limits(self, vs, ish, is_, u_sh, u_s) -> None:
+        p = self.p
+        tol = 1e-9
+        checks = (
+            (np.abs(vs) > p.vs_max + tol, "series injection |V_dc u_s| = {:.4g} pu exceeds "
+             "vs_max = {:.4g} pu", np.abs(vs), p.vs_max),
+            (np.abs(ish) > p.ish_max + tol, "shunt current |i_sh| = {:.4g} pu exceeds ish_max "
+             "= {:.4g} pu", np.abs(ish), p.ish_max),
+            (np.abs(is_) > p.is_max + tol, "series current |i_s| = {:.4g} pu exceeds is_max = "
+             "{:.4g} pu", np.abs(is_), p.is_max),
+            (np.abs(u_sh) > p.u_max + tol, "shunt modulation |u_sh| = {:.4g} exceeds u_max = "
+             "{:.4g}", np.abs(u_sh), p.u_max),
+            (np.abs(u_s) > p.u_max + tol, "series modulation |u_s| = {:.4g} exceeds u_max = "
+             "{:.4g}", np.abs(u_s), p.u_max),
+        )
+        for bad, msg, val, lim in checks:
+            if bad.any():
+                k = int(np.flatnonzero(bad)[0])
+                raise InitializationError(
+                    f"UPFC {self.names[k]}: at the initial point the " + msg.format(val[k], lim[k])
+                    + "; the targets (p_ref, q_ref, v_ref) are not reachable")
+
+    # ----------------------------------------------------------- construction
+    @classmethod
+    def from_devices(cls, case: Any, devices: list[dict[str, Any]] | None = None
+                     ) -> list[UPFC]:
+        """Model objects for the UPFC device dicts (``model = "UPFC"``) of ``case`` (or the
+        given ``devices``), one per combination of options (the protocol of
+        :func:`vscdyn.models.converters.device_models`). A device dict holds ``name``,
+        ``bus`` (i), ``node`` (j), ``line``, the options ``controller``, ``dc_voltage``,
+        ``r_basis`` and numeric parameters (the table of :attr:`params`)."""
+        source = getattr(case, "source", None)
+        if devices is None:
+            devices = list(getattr(case, "devices", None) or [])
+        groups: dict[tuple[str, str, str], list[dict[str, Any]]] = defaultdict(list)
+        for d in devices:
+            if str(d.get("model", "")).upper() != cls.name:
+                continue
+            for key in ("name", "bus", "node"):
+                if key not in d:
+                    raise CaseError(f"UPFC device {d.get('name', '?')!r}: missing {key!r} "
+                                    "(name, bus = shunt bus i, node = output node j)", source)
+            opts = (str(d.get("controller", "ef")), str(d.get("dc_voltage", "reference")),
+                    str(d.get("r_basis", "branch")))
+            groups[opts].append(d)
+        out = []
+        for (ctrl, dcv, rb), devs in groups.items():
+            names = [str(d["name"]) for d in devs]
+            values = [{k: x for k, x in d.items() if k not in DEVICE_KEYS} for d in devs]
+            attrs = [{"bus": str(d["bus"]), "node": str(d["node"])} for d in devs]
+            out.append(cls(names, values, attrs, source, controller=ctrl, dc_voltage=dcv,
+                           r_basis=rb))
+        return out
+
+
+def _limit(u: np.ndarray, umax: np.ndarray | float, knee: np.ndarray | float
+           ) -> tuple[np.ndarray, np.ndarray]:
+    """Magnitude limiter ``|u| <= umax`` with a smooth knee; returns ``(u_lim, saturated)``.
+
+    Below ``knee*umax`` the magnitude passes unchanged; above, it bends smoothly (C2) towards
+    ``umax``: ``m_lim = k + (umax - k) tanh((m - k)/(umax - k))`` with ``k = knee*umax``.
+    ``knee = 1`` is the hard limiter of :func:`~vscdyn.control.blocks.limit_magnitude`. The
+    smooth knee keeps the Jacobian continuous, so that the Newton iteration of the implicit
+    integrator converges when a limit switches on within a step. ``saturated`` is
+    ``|u| > umax`` (the command beyond the limit).
+    """
+    m = np.abs(u)
+    k = knee * umax
+    w = umax - k
+    if np.all(knee >= 1.0):
+        m_lim = np.minimum(m, umax)
+    else:
+        ww = np.maximum(w, 1e-12)
+        m_lim = np.minimum(m, k + ww * np.tanh(np.maximum(m - k, 0.0) / ww))
+    return u * (m_lim / np.maximum(m, 1e-12)), (m > umax).astype(float)
