@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 import re
+from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -136,10 +137,11 @@ def _parse_matrix(first: str, lines: list[tuple[int, str]], k: int, field: str, 
 def _check(m: _Matrix, field: str, src: str) -> None:
     if not m.rows:
         raise CaseError(f"mpc.{field} is empty", src, m.start)
-    n = len(m.rows[0])
+    counts = Counter(len(r) for r in m.rows)
+    n = counts.most_common(1)[0][0]
     for row, ln in zip(m.rows, m.lines, strict=True):
         if len(row) != n:
-            raise CaseError(f"mpc.{field}: this row has {len(row)} entries, the first row has "
+            raise CaseError(f"mpc.{field}: this row has {len(row)} entries, the other rows have "
                             f"{n}; every row must have the same number of columns", src, ln)
     if n < _MIN_COLS[field]:
         raise CaseError(f"mpc.{field} has {n} columns, at least {_MIN_COLS[field]} are needed "
