@@ -83,9 +83,24 @@ class _Ctx:
         lines = self._lines.setdefault(table, _header_lines(self.text, table))
         return lines[k] if k < len(lines) else None
 
-    def err(self, table: str, k: int | None, msg: str) -> CaseError:
+    def key_line(self, table: str, k: int | None, key: str) -> int | None:
+        """The line of ``key = ...`` inside the table (else the table's header line)."""
+        start = self.line(table, k)
+        if start is None:
+            return None
+        lines = self.text.splitlines()
+        pat = re.compile(r"^\s*[\"']?" + re.escape(key) + r"[\"']?\s*=")
+        for i in range(start, len(lines)):
+            if lines[i].lstrip().startswith("["):
+                break
+            if pat.match(lines[i]):
+                return i + 1
+        return start
+
+    def err(self, table: str, k: int | None, msg: str, key: str | None = None) -> CaseError:
         where = f"[[{table}]] #{k + 1}" if k is not None else f"[{table}]"
-        return CaseError(f"{where}: {msg}", self.src, self.line(table, k))
+        line = self.key_line(table, k, key) if key else self.line(table, k)
+        return CaseError(f"{where}: {msg}", self.src, line)
 
 
 def _convert(ctx: _Ctx, table: str, k: int | None, key: str, value: Any, ftype: Any) -> Any:
@@ -94,7 +109,7 @@ def _convert(ctx: _Ctx, table: str, k: int | None, key: str, value: Any, ftype: 
 
     def bad(expected: str) -> CaseError:
         return ctx.err(table, k, f"key {key!r} must be {expected}, got {value!r} "
-                                 f"({type(value).__name__})")
+                                 f"({type(value).__name__})", key)
 
     if key in _NAME_KEYS:
         if isinstance(value, bool) or not isinstance(value, (str, int)):
@@ -136,12 +151,13 @@ def _element(ctx: _Ctx, table: str, k: int, raw: Any, cls: type) -> Any:
     kw: dict[str, Any] = {}
     for key, value in raw.items():
         if key not in fields:
-            raise ctx.err(table, k, f"unknown key {key!r}; known keys: {', '.join(fields)}")
+            raise ctx.err(table, k, f"unknown key {key!r}; known keys: {', '.join(fields)}", key)
         kw[key] = _convert(ctx, table, k, key, value, fields[key].type)
     if table == "bus" and "kind" in kw:
         low = {b.lower(): b for b in BUS_TYPES}
         if kw["kind"].lower() not in low:
-            raise ctx.err(table, k, f"kind {kw['kind']!r} is not one of {', '.join(BUS_TYPES)}")
+            raise ctx.err(table, k, f"kind {kw['kind']!r} is not one of {', '.join(BUS_TYPES)}",
+                          "kind")
         kw["kind"] = low[kw["kind"].lower()]
     return cls(**kw)
 
@@ -164,7 +180,7 @@ def parse_toml(text: str, source: str = "<toml>") -> Case:
     for key, value in head.items():
         if key not in _CASE_KEYS:
             raise ctx.err("case", None, f"unknown key {key!r}; known keys: "
-                                        f"{', '.join(_CASE_KEYS)}")
+                                        f"{', '.join(_CASE_KEYS)}", key)
         kw[key] = _convert(ctx, "case", None, key, value, ftypes[key])
     kw.setdefault("name", Path(source).stem)
     case = Case(**kw, source=source)

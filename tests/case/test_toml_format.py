@@ -1,0 +1,125 @@
+"""The native TOML format: round trips and clear errors."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import pytest
+
+from vscdyn.case import Case, DynRecord, Load, load_case
+from vscdyn.case.toml_io import dumps_toml, parse_toml, read_toml, write_toml
+from vscdyn.errors import CaseError
+
+DATA = Path(__file__).resolve().parents[1] / "data"
+
+
+def _same(a: Case, b: Case) -> None:
+    """Equal up to where the dynamic records were read from."""
+    strip = [dataclasses.replace(d, source=None, line=None) for d in b.dynamics]
+    assert dataclasses.replace(b, dynamics=strip, source=a.source) == dataclasses.replace(
+        a, dynamics=[dataclasses.replace(d, source=None, line=None) for d in a.dynamics])
+
+
+@pytest.mark.parametrize("src", ["smib", "wscc9", "kundur", DATA / "kundur" / "kundur.raw",
+                                 DATA / "matpower" / "case300.m", DATA / "wecc" / "wecc.raw"])
+def test_round_trip(src, tmp_path):
+    case = load_case(src)
+    back = parse_toml(dumps_toml(case), "x.toml")
+    _same(case, back)
+    path = tmp_path / "c.toml"
+    write_toml(case, path)
+    _same(case, load_case(path))
+
+
+def test_round_trip_of_everything():
+    case = load_case("wscc9")
+    case.description = 'two\nlines, "quotes", back\\slash and tab\t'
+    case.options = {"variants": ["a", "b"], "nested": {"k": 1, "odd key": [1.5, True]}}
+    case.loads.append(Load("5_2", "5", 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, False))
+    case.dynamics.append(DynRecord("GENROU", "2_1", {"H": 6.4, "xd": 1e-5, "T": float("inf"),
+                                                   "sat": {"s10": 0.1, "s12": 0.3}}))
+    case.devices.append({"type": "UPFC", "name": "U1", "from_bus": "7", "p_ref": -0.5,
+                         "gains": {"kp": 1.0, "ki": [1, 2]}, "on": True})
+    case.buses[3].number = None
+    back = parse_toml(dumps_toml(case), "x.toml")
+    _same(case, back)
+    assert back.devices[0]["gains"] == {"kp": 1.0, "ki": [1, 2]}
+
+
+def test_written_file_is_readable_by_a_person():
+    text = dumps_toml(load_case("wscc9"))
+    assert '[[bus]]\nname = "1"\nkind = "slack"\nbase_kv = 16.5\nv = 1.04' in text
+    assert "params = { H = 23.64, D = 0.0 }" in text
+    assert "ip_mw" not in text  # defaults are not written
+
+
+TEXT = """[case]
+name = "t"
+base_mva = 100.0
+
+[[bus]]
+name = "1"
+kind = "slack"
+
+[[bus]]
+name = 2
+
+[[branch]]
+name = "1_2_1"
+from_bus = "1"
+to_bus = "2"
+x = 0.1
+"""
+
+
+def _err(text: str) -> str:
+    with pytest.raises(CaseError) as e:
+        parse_toml(text, "bad.toml")
+    return str(e.value)
+
+
+def test_integer_names_are_accepted():
+    case = parse_toml(TEXT, "t.toml").validate()
+    assert case.bus("2").kind == "PQ" and case.branches[0].to_bus == "2"
+
+
+def test_unknown_key_names_table_line_and_known_keys():
+    msg = _err(TEXT.replace("x = 0.1", "x = 0.1\nreactance = 0.1"))
+    assert msg.startswith("bad.toml:17: [[branch]] #1: unknown key 'reactance'")
+    assert "known keys: name, from_bus, to_bus, r, x, b, tap" in msg
+    msg = _err(TEXT.replace("base_mva = 100.0", "base_mva = 100.0\nsbase = 100"))
+    assert msg.startswith("bad.toml:4: [case]: unknown key 'sbase'") and "freq_hz" in msg
+    assert "unknown top-level table 'buses'" in _err(TEXT.replace("[[bus]]", "[[buses]]", 1))
+
+
+def test_wrong_types():
+    msg = _err(TEXT.replace("x = 0.1", 'x = "0.1"'))
+    assert msg.startswith("bad.toml:16: [[branch]] #1: key 'x' must be a number, got '0.1'")
+    assert "must be true or false" in _err(TEXT.replace("x = 0.1", 'x = 0.1\nstatus = "on"'))
+    assert "must be a string" in _err(TEXT.replace('name = "1"', "name = 1.5"))
+    msg = _err(TEXT.replace('kind = "slack"', 'kind = "swing"'))
+    assert msg.startswith("bad.toml:7: [[bus]] #1: kind 'swing' is not one of PQ, PV, slack")
+    assert "'from_bus' is required" in _err(TEXT.replace('from_bus = "1"\n', ""))
+    assert "must be a table" in _err(TEXT + '\n[[dynamic]]\nmodel = "GENCLS"\ntarget = "1"\n'
+                                     'params = 3\n')
+
+
+def test_toml_syntax_error_has_line():
+    msg = _err(TEXT.replace("x = 0.1", "x = = 0.1"))
+    assert msg.startswith("bad.toml: invalid TOML") and "line 16" in msg
+
+
+def test_negative_reactance_is_rejected_on_load(tmp_path):
+    path = tmp_path / "neg.toml"
+    path.write_text(TEXT.replace("x = 0.1", "x = -0.1"))
+    read_toml(path)  # reading is fine; validation names the branch
+    with pytest.raises(CaseError, match=r"neg.toml: branch '1_2_1': negative reactance"):
+        load_case(path)
+
+
+def test_unwritable_value():
+    case = load_case("wscc9")
+    case.dynamics[0].params["bad"] = None
+    with pytest.raises(CaseError, match="cannot write dynamic GENCLS 1_1"):
+        dumps_toml(case)
