@@ -133,3 +133,27 @@ def test_loss_of_synchronism_is_reported():
     assert "machine G" in res.message and "t = " in res.message
     assert res.t[-1] < 5.0  # stopped early, results so far kept
     assert len(res["gen.G.delta"]) == len(res.t)
+
+
+def test_adaptive_steps_follow_a_fine_fixed_step_run():
+    """Adaptive TR-BDF2 (error estimate of Hosea & Shampine) against a fixed 0.5 ms run."""
+    b = built(D=2.0)
+    ev = [Fault("1", 0.2, 0.3)]
+    fine = simulate(b, 5.0, ev, dt=0.0005)
+    ad = simulate(b, 5.0, ev, dt=0.002, adaptive=True, rtol=1e-5, atol=1e-6, dt_max=0.05)
+    d_ad = np.interp(fine.t, ad.t, ad["gen.G.delta"])
+    err = np.max(np.abs(d_ad - fine["gen.G.delta"]))
+    # local error control: the global error is that of a fixed step of about 5 ms (0.1 deg
+    # measured), plus the linear interpolation of the coarse output
+    assert np.rad2deg(err) < 0.25
+    tighter = simulate(b, 5.0, ev, dt=0.002, adaptive=True, rtol=1e-6, atol=1e-7, dt_max=0.05)
+    err2 = np.max(np.abs(np.interp(fine.t, tighter.t, tighter["gen.G.delta"])
+                         - fine["gen.G.delta"]))
+    assert err2 < err / 2  # the error follows the tolerance
+    # far fewer steps than the fixed run; each event restarts with dt, then the step grows
+    assert ad.stats["steps"] < fine.stats["steps"] / 5
+    h = np.diff(ad.t)
+    after = np.flatnonzero(ad.t[:-1] >= 0.3 - 1e-12)
+    first = after[h[after] > 0][0]
+    assert h[first] == pytest.approx(0.002)
+    assert h.max() > 3 * 0.002

@@ -136,28 +136,49 @@ class Newton:
 
 
 class TRBDF2:
-    """Second-order, L-stable one-step method; see the module docstring."""
+    """Second-order, L-stable one-step method; see the module docstring.
+
+    Error estimate for adaptive steps (Hosea & Shampine 1996): the method is the ESDIRK with
+    weights ``b = (w, w, d)``, ``w = sqrt(2)/4``; its embedded third-order companion has
+    ``b_hat = ((1-w)/3, w + 1/3, d/3)``. With the stage values ``k_i = F(z_i)`` (recovered from
+    the stage equations, no extra evaluation) the estimate ``h sum (b_hat - b)_i k_i`` is
+    filtered through the iteration matrix, ``err = (M - d h J)^{-1} h sum (b_hat - b)_i k_i``,
+    which keeps it bounded on stiff components.
+    """
 
     name = "trbdf2"
     order = 2
+    W = np.sqrt(2.0) / 4.0
+    E = np.array([(1.0 - 4.0 * np.sqrt(2.0) / 4.0) / 3.0, 1.0 / 3.0, -2.0 * D_TRBDF2 / 3.0])
 
     def __init__(self, tol: float = 1e-6):
         self.newton = Newton(tol=tol)
         self.counters = self.newton.counters
         self._zdot: np.ndarray | None = None
+        self._f_next: np.ndarray | None = None
+        self.error: np.ndarray | None = None
 
     def reset(self) -> None:
         """Forget the Jacobian and the predictor (after an event)."""
         self.newton.invalidate()
         self._zdot = None
+        self._f_next = None
 
-    def step(self, sys: System, t: float, z: np.ndarray, h: float) -> np.ndarray:
+    def forget_derivative(self) -> None:
+        """The state was changed outside the integrator (limits clipped): re-evaluate F."""
+        self._f_next = None
+
+    def step(self, sys: System, t: float, z: np.ndarray, h: float,
+             estimate: bool = False) -> np.ndarray:
         M = sys.M
         diff = ~sys.is_alg
         dh = D_TRBDF2 * h
-        Fn = sys.residual(z, t)
-        self.counters.nfev += 1
-        expl = np.where(diff, Fn, 0.0)
+        if self._f_next is None:
+            Fn = sys.residual(z, t)
+            self.counters.nfev += 1
+            expl = np.where(diff, Fn, 0.0)
+        else:
+            expl = self._f_next
         tg = t + GAMMA * h
         zg0 = z if self._zdot is None else z + GAMMA * h * self._zdot
 
@@ -169,12 +190,19 @@ class TRBDF2:
         c0 = (1.0 - GAMMA) ** 2 * c1
         base = c1 * zg - c0 * z
         t1 = t + h
-        z10 = zg + (1.0 - GAMMA) * h * (zg - z) / (GAMMA * h)
+        z10 = z + (zg - z) / GAMMA
 
         def r2(y: np.ndarray) -> np.ndarray:
             return M * (y - base) - dh * sys.residual(y, t1)
 
         z1 = self.newton.solve(sys, z10, t1, dh, r2)
+        # F at the stages from the stage equations (differential rows; algebraic rows are 0)
+        k3 = M * (z1 - base) / dh
+        if estimate:
+            k2 = M * (zg - z) / dh - expl
+            e = self.E
+            self.error = self.newton.lu.solve(h * (e[0] * expl + e[1] * k2 + e[2] * k3))
+        self._f_next = k3
         self._zdot = (z1 - z) / h
         self.counters.steps += 1
         return z1
@@ -195,7 +223,11 @@ class BackwardEuler:
         self.newton.invalidate()
         self._zdot = None
 
-    def step(self, sys: System, t: float, z: np.ndarray, h: float) -> np.ndarray:
+    def forget_derivative(self) -> None:
+        pass
+
+    def step(self, sys: System, t: float, z: np.ndarray, h: float,
+             estimate: bool = False) -> np.ndarray:
         M = sys.M
         t1 = t + h
         z0 = z if self._zdot is None else z + h * self._zdot

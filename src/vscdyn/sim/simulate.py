@@ -107,7 +107,8 @@ def _check_events(events: Sequence[Event], case: Case, tf: float) -> None:
 def simulate(case: Case | Built, tf: float, events: Sequence[Event] = (), *, dt: float = 0.01,
              integrator: str = "trbdf2", tol: float = 1e-6, sync_limit_deg: float = 180.0,
              default_machine: str | None = None, progress: Callable[[float], None] | None = None,
-             save_every: int = 1) -> Results:
+             save_every: int = 1, adaptive: bool = False, rtol: float = 1e-3,
+             atol: float = 1e-4, dt_max: float | None = None) -> Results:
     """Simulate ``case`` from its power-flow equilibrium to ``tf`` seconds.
 
     ``events``: :class:`Fault`, :class:`LineTrip`, :class:`GeneratorTrip`, :class:`SetpointStep`.
@@ -116,6 +117,10 @@ def simulate(case: Case | Built, tf: float, events: Sequence[Event] = (), *, dt:
     angles exceeds this; the run then stops and returns the results so far with
     ``res.status == "loss_of_synchronism"`` and a message naming the machine and the time.
     ``progress``: called with the simulated time after each step.
+    ``adaptive``: vary the step with the integrator's error estimate (``rtol``, ``atol`` on
+    every variable; ``dt`` is then the first step and the step after each event, ``dt_max``
+    the largest). Fixed steps (the default) are what the peer comparisons use.
+    A step whose Newton iteration fails is retried with half the step (up to 5 times).
     """
     if tf <= 0 or dt <= 0:
         raise SimulationError(f"tf and dt must be positive (tf={tf}, dt={dt})")
@@ -130,7 +135,8 @@ def simulate(case: Case | Built, tf: float, events: Sequence[Event] = (), *, dt:
              for b in sysm.blocks]
     sysm.set_ybus(net.ybus())
     try:
-        return _run(built, sysm, net, events, tf, dt, integrator, tol, sync_limit_deg, progress,
+        ctl = _StepControl(dt, adaptive, rtol, atol, dt_max or max(dt, tf / 50))
+        return _run(built, sysm, net, events, tf, ctl, integrator, tol, sync_limit_deg, progress,
                     save_every)
     finally:
         for pv, vals in saved:
@@ -139,9 +145,58 @@ def simulate(case: Case | Built, tf: float, events: Sequence[Event] = (), *, dt:
         sysm.set_ybus(_Network(built).ybus())
 
 
-def _run(built, sysm, net, events, tf, dt, integrator, tol, sync_limit_deg, progress,
+class _StepControl:
+    """Step-size selection: fixed, or from the error estimate (``h *= 0.9 err^(-1/3)``)."""
+
+    def __init__(self, dt: float, adaptive: bool, rtol: float, atol: float, dt_max: float):
+        self.dt0, self.adaptive, self.rtol, self.atol = dt, adaptive, rtol, atol
+        self.dt_max = dt_max
+        self.h = dt
+
+    def after_event(self) -> None:
+        self.h = self.dt0
+
+    def error_norm(self, err: np.ndarray, z: np.ndarray) -> float:
+        return float(np.max(np.abs(err) / (self.atol + self.rtol * np.abs(z))))
+
+    def update(self, en: float) -> None:
+        fac = 0.9 * max(en, 1e-10) ** (-1.0 / 3.0)
+        self.h = min(self.h * min(4.0, max(0.2, fac)), self.dt_max)
+
+
+def _attempt(integ, sysm, t: float, z: np.ndarray, h: float, ctl: _StepControl):
+    """One step of length ``h`` (substeps of h/2, h/4 ... if Newton fails)."""
+    for k in range(6):
+        hh = h / 2**k
+        try:
+            if k == 0:
+                return _step(integ, sysm, t, z, hh, ctl.adaptive), hh
+            zz, tt = z, t
+            for _ in range(2**k):
+                zz = _step(integ, sysm, tt, zz, hh, False)
+                tt += hh
+            return zz, h
+        except SimulationError:
+            if k == 5:
+                raise
+            integ.reset()
+            integ.counters.rejected += 1
+    raise AssertionError("unreachable")
+
+
+def _step(integ, sysm, t: float, z: np.ndarray, h: float, estimate: bool) -> np.ndarray:
+    """One integrator step with the limiters' status held fixed (see System.freeze_limits)."""
+    sysm.freeze_limits(z, t)
+    try:
+        return integ.step(sysm, t, z, h, estimate=estimate)
+    finally:
+        sysm.release_limits()
+
+
+def _run(built, sysm, net, events, tf, ctl, integrator, tol, sync_limit_deg, progress,
          save_every) -> Results:
     integ = INTEGRATORS[integrator](tol=tol)
+    integ.error = None
     acts: dict[float, list[Event]] = {}
     for ev in events:
         for t in ev.times():
@@ -165,20 +220,28 @@ def _run(built, sysm, net, events, tf, dt, integrator, tol, sync_limit_deg, prog
                 sysm.set_ybus(net.ybus())
                 z = solve_algebraic(sysm, z, t)
                 integ.reset()
+                ctl.after_event()
                 ts.append(t)
                 zs.append(z.copy())
-            t_next = min(t + dt, tf)
+            t_next = min(t + ctl.h, tf)
             if stops and stops[0] < t_next - 1e-12:
                 t_next = stops[0]
             if t_next - t < 1e-9 and t_next < tf:  # a sliver before an event
                 t = t_next
                 continue
-            sysm.freeze_limits(z, t)
-            try:
-                z = integ.step(sysm, t, z, t_next - t)
-            finally:
-                sysm.release_limits()
-            sysm.clip_limits(z)
+            h_try = t_next - t
+            z_new, h_done = _attempt(integ, sysm, t, z, h_try, ctl)
+            if ctl.adaptive and h_done == h_try and integ.error is not None:
+                en = ctl.error_norm(integ.error, z_new)
+                if en > 1.0 and h_try > 1e-6:
+                    integ.counters.rejected += 1
+                    ctl.h = h_try * max(0.2, 0.9 * en ** (-1.0 / 3.0))
+                    integ.reset()
+                    continue
+                ctl.update(en)
+            z = z_new
+            if sysm.clip_limits(z):
+                integ.forget_derivative()
             t = t_next
             k_step += 1
             if not np.all(np.isfinite(z)):

@@ -177,12 +177,19 @@ class System:
                           shape=(self.nz, self.nz))
         return J.tocsc()
 
-    def clip_limits(self, z: np.ndarray) -> None:
-        """Hold non-windup states inside their limits (after an accepted step)."""
+    def clip_limits(self, z: np.ndarray) -> bool:
+        """Hold non-windup states inside their limits (after an accepted step); True if any
+        state was moved."""
+        moved = False
         for b in self.blocks:
             for k, lo, hi in b.nw_rows:
                 g = b.gidx[k]
-                z[g] = np.clip(z[g], lo, hi)
+                x = z[g]
+                c = np.clip(x, lo, hi)
+                if np.any(c != x):
+                    z[g] = c
+                    moved = True
+        return moved
 
     # ---------------------------------------------------------- diagnostics
     def worst(self, F: np.ndarray, mask: np.ndarray | None = None) -> tuple[str, float]:
