@@ -9,7 +9,15 @@ Branch model (MODELS.md section 2): ``(X/w_b) di/dt = e - (R + j*w*X) i - V_dc*u
 
 Protocol (:class:`InnerController`): ``states`` names the controller's own states (may be
 empty), ``modulation(...) -> (u, derivatives)``, ``init_states(...)`` gives the states at an
-equilibrium.
+equilibrium, and ``realizable(u_lim, ...) -> (i_ref_a, derivatives)`` gives, when the modulation
+limit scaled ``u`` back to ``u_lim``, the current reference that would have produced ``u_lim``
+and the controller's own derivatives recomputed with it (anti-windup by the *realizable
+reference*, Hanus et al. 1987: continuous in the states, so the Newton iteration of the implicit
+integrator sees no switching; equal to ``i_ref`` whenever the limit is not active). The outer
+loops back-calculate their integrators towards ``i_ref_a`` (:mod:`vscdyn.control.outer`).
+
+The module also has the SRF-PLL block (:func:`srf_pll`), the optional frame estimator of a
+converter (MODELS.md section 1: "a PLL model with its own dynamics may be added as an option").
 """
 
 from __future__ import annotations
@@ -30,6 +38,10 @@ class InnerController(Protocol):
 
     def init_states(self, e: np.ndarray, i: np.ndarray, vdc: np.ndarray, R: np.ndarray,
                     X: np.ndarray, w: np.ndarray) -> dict[str, np.ndarray]: ...
+
+    def realizable(self, u_lim: np.ndarray, e: np.ndarray, i: np.ndarray, vdc: np.ndarray,
+                   vdc_ref: np.ndarray, R: np.ndarray, X: np.ndarray, w: np.ndarray,
+                   x: dict[str, np.ndarray]) -> tuple[np.ndarray, dict[str, np.ndarray]]: ...
 
 
 @dataclass
@@ -72,6 +84,17 @@ class EnergyFunctionController:
     def init_states(self, e, i, vdc, R, X, w):
         return {}
 
+    def realizable(self, u_lim, e, i, vdc, vdc_ref, R, X, w, x):
+        """Solve the law for ``i*`` given ``u = u_lim``: with ``A = (R + j w X) + r o``,
+        ``A i* = e + r o i - V_den u_lim`` (a real 2x2 system per instance)."""
+        den = vdc_ref if self.dc_voltage == "reference" else vdc
+        b = e + (self.r_d * i.real + 1j * self.r_q * i.imag) - den * u_lim
+        a_d, a_q, wx = R + self.r_d, R + self.r_q, w * X
+        det = a_d * a_q + wx**2
+        i_d = (a_q * b.real + wx * b.imag) / det
+        i_q = (a_d * b.imag - wx * b.real) / det
+        return i_d + 1j * i_q, {}
+
 
 @dataclass
 class PICurrentController:
@@ -103,6 +126,15 @@ class PICurrentController:
         xi = R * i
         return {"xi_d": np.real(xi), "xi_q": np.imag(xi)}
 
+    def realizable(self, u_lim, e, i, vdc, vdc_ref, R, X, w, x):
+        """``Kp (i*_a - i) + xi = e - j w X i - V_dc u_lim``; the integrator then integrates
+        ``Ki (i*_a - i)``, so it stops winding up against the modulation limit."""
+        xi = x["xi_d"] + 1j * x["xi_q"]
+        kp = np.where(np.asarray(self.kp) > 0, self.kp, np.inf)  # kp = 0: no correction
+        ia = i + (e - 1j * w * X * i - vdc * u_lim - xi) / kp
+        d = self.ki * (ia - i)
+        return ia, {"xi_d": d.real, "xi_q": d.imag}
+
 
 def imc_gains(R, X, w_b: float, bandwidth: float = 1.0 / 0.005):
     """Internal-model PI gains ``(Kp, Ki) = (a X / w_b, a R)`` for current-loop bandwidth ``a``."""
@@ -120,6 +152,33 @@ def added_resistance(ratio, R_branch, basis: str = "branch"):
     if basis == "base":
         return np.asarray(ratio, dtype=float) * np.ones_like(np.asarray(R_branch, dtype=float))
     raise ValueError(f"r_basis must be 'branch' or 'base', got {basis!r}")
+
+
+def srf_pll(v: np.ndarray, theta: np.ndarray, dw: np.ndarray, kp: np.ndarray | float,
+            ki: np.ndarray | float, w_b: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Synchronous-reference-frame PLL on a phasor ``v`` (network frame), amplitude-normalised.
+
+    ::
+
+        v_q    = Im(v exp(-j theta)) / |v|              (phase error, pu)
+        w      = 1 + kp v_q + dw                          (estimated frequency, pu)
+        theta' = w_b (w - 1)                              (angle against the network frame)
+        dw'    = ki v_q
+
+    Returns ``(w, theta', dw')``. Linearised, the angle error obeys
+    ``s^2 + w_b kp s + w_b ki = 0``; see :func:`pll_gains`.
+    """
+    mag = np.abs(v)
+    vq = (v * np.exp(-1j * theta)).imag / np.where(mag > 1e-6, mag, 1e-6)
+    w = 1.0 + kp * vq + dw
+    return w, w_b * (w - 1.0), ki * vq
+
+
+def pll_gains(w_b: float, bandwidth_hz: float = 20.0, zeta: float = 0.7) -> tuple[float, float]:
+    """SRF-PLL gains for natural frequency ``2 pi bandwidth_hz`` and damping ``zeta``:
+    ``kp = 2 zeta w_n / w_b``, ``ki = w_n^2 / w_b``."""
+    wn = 2.0 * np.pi * bandwidth_hz
+    return 2.0 * zeta * wn / w_b, wn**2 / w_b
 
 
 CONTROLLERS = {"energy_function": EnergyFunctionController, "ef": EnergyFunctionController,

@@ -18,6 +18,7 @@ from ..case.data import Case
 from ..errors import CaseError, InitializationError, UnsupportedModelError
 from ..models import MODEL_REGISTRY
 from ..models.base import InitContext, Model, VarView
+from ..models.converters import device_models
 from ..network.ybus import build_ybus
 from .system import System
 
@@ -130,6 +131,7 @@ def make_models(case: Case, default_machine: str | None = None) -> list[Model]:
             values.append(params)
             attrs.append(attr)
         models.append(cls(names, values, attrs, source=case.source))
+    models += device_models(case)  # converters and other devices listed in case.devices
     models.sort(key=lambda m: m.init_order)
     return models
 

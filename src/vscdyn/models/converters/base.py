@@ -1,0 +1,326 @@
+"""What every VSC device model shares: options and variants, the parameters of its slots, and
+the control pipeline of one branch (measurement -> outer loops -> inner controller ->
+modulation limit -> anti-windup).
+
+**Options and variants.** A device's string options (``controller``, ``dc_voltage``,
+``r_basis``, ``measurement``, ``d_loop``, ``q_loop``) choose its slots, and they decide which
+states exist (a PI current controller has integrators, the energy-function law has none; a
+fixed reference has no outer integrator; a PLL adds two states). Instances with the same
+options share one model object of a *variant* class (:meth:`ConverterModel.variant`, a cached
+subclass whose ``states`` name exactly the states it has), so that no state is a dummy.
+:meth:`ConverterModel.from_devices` does the grouping for the device records of a case.
+
+**Setpoints as algebraic variables.** The setpoints that events step (``vdc_ref``, ``i_ext``,
+each loop's reference) are copied into algebraic variables (``vdc_set``, ``iext_set``,
+``sp_d``, ``sp_q``: ``0 = param - var``), so the results hold their history and outputs such as
+``dw`` and ``w_err`` are right on both sides of a step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from ...control.blocks import limit_magnitude
+from ...control.inner import (
+    EnergyFunctionController,
+    PICurrentController,
+    added_resistance,
+    pll_gains,
+)
+from ...control.outer import OuterLoop, check_loop, default_gains, pi_rate, reference
+from ...errors import CaseError
+from ..base import Model, Param
+from .measurement import MEASUREMENTS
+
+#: the option names every converter understands, with their allowed values
+OPTION_VALUES: dict[str, tuple[str, ...]] = {
+    "controller": ("ef", "energy_function", "pi"),
+    "dc_voltage": ("reference", "measured"),
+    "r_basis": ("branch", "base"),
+    "measurement": MEASUREMENTS,
+}
+
+NAN = float("nan")
+_GAIN_PARAMS = ("a_i", "kp_i", "ki_i", "kp_d", "ki_d", "kp_q", "ki_q", "kp_pll", "ki_pll")
+
+#: parameters of the control slots, shared by the converter models
+CONTROL_PARAMS: tuple[Param, ...] = (
+    Param("u_max", 1.0, description="modulation limit |u| <= u_max (linear PWM range)",
+          positive=True),
+    Param("T_m", 0.002, unit="s", description="measurement lag; 0 = ideal instantaneous",
+          nonnegative=True),
+    Param("r1", 0.35, unit="-", description="added resistance on d, ratio (erratum E4)",
+          nonnegative=True),
+    Param("r2", 0.35, unit="-", description="added resistance on q, ratio (erratum E4)",
+          nonnegative=True),
+    Param("a_i", 200.0, unit="1/s", description="PI current-loop bandwidth (IMC design)",
+          positive=True),
+    Param("kp_i", NAN, description="PI current Kp (default a_i X / w_b)"),
+    Param("ki_i", NAN, unit="pu/s", description="PI current Ki (default a_i R)"),
+    Param("kp_d", NAN, description="d-axis outer-loop Kp (default by loop)"),
+    Param("ki_d", NAN, unit="1/s", description="d-axis outer-loop Ki (default by loop)"),
+    Param("kp_q", NAN, description="q-axis outer-loop Kp (default by loop)"),
+    Param("ki_q", NAN, unit="1/s", description="q-axis outer-loop Ki (default by loop)"),
+    Param("kaw", 100.0, unit="1/s", description="outer-loop anti-windup back-calculation gain",
+          nonnegative=True),
+    Param("i_max", 1.5, description="limit of each axis' current reference", positive=True),
+    Param("kp_pll", NAN, description="SRF-PLL Kp (default: 20 Hz, damping 0.7)"),
+    Param("ki_pll", NAN, unit="1/s", description="SRF-PLL Ki"),
+    Param("vdc_ref", 1.0, description="DC voltage reference V_dc* (the paper's x3*)",
+          positive=True),
+    Param("id_ref", 0.0, description="fixed d current reference (set by init)"),
+    Param("iq_ref", 0.0, description="fixed q current reference (set by init)"),
+    Param("v_ref", 1.0, description="AC voltage reference (set by init from the power flow)"),
+    Param("p_ref", 0.0, description="active power reference (set by init)"),
+    Param("q_ref", 0.0, description="reactive power reference (set by init)"),
+)
+
+
+@dataclass(frozen=True)
+class Control:
+    """The result of the control pipeline for one branch (all local frame)."""
+
+    i_ref: np.ndarray  # limited current reference
+    u_un: np.ndarray  # switching function before the modulation limit
+    u: np.ndarray  # after the limit
+    sat: np.ndarray  # modulation limit active (bool)
+    rates: dict[str, np.ndarray]  # right-hand sides of the outer and controller states
+
+
+class ConverterModel(Model):
+    """Base of the VSC device models; see the module docstring."""
+
+    family = "converter"
+    init_order = 60
+    core_states: ClassVar[tuple[str, ...]] = ()
+    core_algebs: ClassVar[tuple[str, ...]] = ("vdc_set", "iext_set")
+    default_options: ClassVar[dict[str, str]] = {}
+    #: sign of each loop on each axis for this device (see :mod:`vscdyn.control.outer`)
+    loop_signs: ClassVar[dict[tuple[str, str], float]] = {}
+    opts: ClassVar[dict[str, str]] = {}
+    _variants: ClassVar[dict[tuple, type]] = {}
+
+    # ----------------------------------------------------------- variants
+    @classmethod
+    def normalise_options(cls, given: dict[str, Any], where: str) -> dict[str, str]:
+        opts = dict(cls.default_options)
+        for k, val in given.items():
+            if k not in opts:
+                raise CaseError(f"{where}: unknown option {k!r}; options: {sorted(opts)}")
+            opts[k] = str(val).lower()
+        for k, allowed in OPTION_VALUES.items():
+            if k in opts and opts[k] not in allowed:
+                raise CaseError(f"{where}: option {k} = {opts[k]!r}; use one of {allowed}")
+        if opts.get("controller") == "energy_function":
+            opts["controller"] = "ef"
+        for axis in ("d", "q"):
+            key = f"{axis}_loop"
+            if key in opts:
+                try:
+                    check_loop(opts[key], axis)
+                except ValueError as exc:
+                    raise CaseError(f"{where}: {exc}") from None
+                if (opts[key], axis) not in cls.loop_signs and opts[key] != "fixed":
+                    ok = sorted(n for n, a in cls.loop_signs if a == axis) + ["fixed"]
+                    raise CaseError(f"{where}: a {cls.name} cannot use the {opts[key]!r} loop "
+                                    f"on its {axis} axis; use one of {ok}")
+        return opts
+
+    @classmethod
+    def extra_states(cls, opts: dict[str, str]) -> tuple[str, ...]:
+        """Measurement states of the variant (overridden by devices measuring more)."""
+        from .measurement import measurement_states
+
+        return measurement_states(opts["measurement"])
+
+    @classmethod
+    def variant(cls, opts: dict[str, str]) -> type[ConverterModel]:
+        """The (cached) subclass of ``cls`` for one choice of options."""
+        key = (cls, tuple(sorted(opts.items())))
+        if key in ConverterModel._variants:
+            return ConverterModel._variants[key]
+        states = list(cls.core_states) + list(cls.extra_states(opts))
+        algebs = list(cls.core_algebs)
+        for axis in ("d", "q"):
+            loop = opts[f"{axis}_loop"]
+            if loop != "fixed":
+                states.append(f"xo_{axis}")
+            if loop != "vdc":
+                algebs.append(f"sp_{axis}")
+        if opts["controller"] == "pi":
+            states += list(PICurrentController.states)
+        tag = "_".join(opts[k] for k in sorted(opts))
+        sub = type(f"{cls.__name__}_{tag}", (cls,),
+                   {"opts": dict(opts), "states": tuple(states), "algebs": tuple(algebs),
+                    "__doc__": cls.__doc__, "__module__": cls.__module__})
+        ConverterModel._variants[key] = sub
+        return sub
+
+    @classmethod
+    def from_devices(cls, case, records: list[dict[str, Any]]) -> list[Model]:
+        """Model objects for the device records of this model (one per variant)."""
+        groups: dict[tuple, tuple[dict[str, str], list]] = {}
+        for rec in records:
+            rec = dict(rec)
+            rec.pop("model", None)
+            name = str(rec.pop("name", "")) or None
+            if name is None:
+                raise CaseError(f"a {cls.name} device has no name", case.source)
+            where = f"{cls.name} {name!r}"
+            attrs = {}
+            for a in cls.attr_keys():
+                if a not in rec:
+                    raise CaseError(f"{where}: missing {a!r} (the bus it connects to)",
+                                    case.source)
+                attrs[a] = str(rec.pop(a))
+                case.bus(attrs[a])  # raises a CaseError naming the unknown bus
+            opts = cls.normalise_options(
+                {k: rec.pop(k) for k in list(rec) if k in cls.default_options}, where)
+            key = tuple(sorted(opts.items()))
+            groups.setdefault(key, (opts, []))[1].append((name, rec, attrs))
+        models: list[Model] = []
+        for opts, items in groups.values():
+            sub = cls.variant(opts)
+            models.append(sub([n for n, _, _ in items], [r for _, r, _ in items],
+                              [a for _, _, a in items], source=case.source))
+        return models
+
+    @classmethod
+    def attr_keys(cls) -> tuple[str, ...]:
+        return ("bus",)
+
+    # ------------------------------------------------------------- slots
+    def outer_loops(self) -> tuple[OuterLoop, OuterLoop]:
+        o = self.opts
+        return tuple(  # type: ignore[return-value]
+            OuterLoop(o[f"{ax}_loop"], ax, self.loop_signs.get((o[f"{ax}_loop"], ax), 1.0))
+            for ax in ("d", "q"))
+
+    def gains(self, R: np.ndarray, X: np.ndarray) -> dict[str, np.ndarray]:
+        """Effective gains: the NaN defaults replaced (they depend on ``w_b`` and the branch).
+
+        Cached; the cache key is the bytes of the parameters involved, so a gain changed by an
+        event is seen at once."""
+        p = self.p
+        key = b"".join(np.asarray(getattr(p, n)).tobytes() for n in _GAIN_PARAMS)
+        key += np.asarray(R).tobytes() + np.asarray(X).tobytes() + repr(self.w_b).encode()
+        cache = self.__dict__.get("_gain_cache")
+        if cache is not None and cache[0] == key:
+            return cache[1]
+        g = self._gains(R, X)
+        self.__dict__["_gain_cache"] = (key, g)
+        return g
+
+    def _gains(self, R: np.ndarray, X: np.ndarray) -> dict[str, np.ndarray]:
+        p = self.p
+
+        def pick(x, default):
+            return np.where(np.isnan(x), default, x)
+
+        kpl, kil = pll_gains(self.w_b)
+        g = {"kp_i": pick(p.kp_i, p.a_i * X / self.w_b), "ki_i": pick(p.ki_i, p.a_i * R),
+             "kp_pll": pick(p.kp_pll, kpl), "ki_pll": pick(p.ki_pll, kil)}
+        for ax in ("d", "q"):
+            kp0, ki0 = default_gains(self.opts[f"{ax}_loop"])
+            g[f"kp_{ax}"] = pick(getattr(p, f"kp_{ax}"), kp0)
+            g[f"ki_{ax}"] = pick(getattr(p, f"ki_{ax}"), ki0)
+        return g
+
+    def controller(self, R: np.ndarray, gains: dict[str, np.ndarray]):
+        """The inner controller of this variant (built from the current parameters)."""
+        if self.opts["controller"] == "pi":
+            return PICurrentController(gains["kp_i"], gains["ki_i"])
+        basis = self.opts["r_basis"]
+        return EnergyFunctionController(added_resistance(self.p.r1, R, basis),
+                                        added_resistance(self.p.r2, R, basis),
+                                        self.opts["dc_voltage"])
+
+    def check_common(self) -> None:
+        """Checks of the shared parameters (called from :meth:`check`)."""
+        p = self.p
+        for name in ("X", "H_dc", "R_dc"):
+            if hasattr(p, name):
+                bad = ~(getattr(p, name) > 0)
+                if bad.any():
+                    raise self.fail(bad, f"{name} must be positive (got "
+                                         f"{getattr(p, name)[bad][0]})")
+
+    # ---------------------------------------------------- control pipeline
+    def control(self, v, e: np.ndarray, i: np.ndarray, vdc: np.ndarray, w: np.ndarray,
+                R: np.ndarray, X: np.ndarray, signals: dict[str, np.ndarray],
+                gains: dict[str, np.ndarray], ff: dict[str, np.ndarray] | None = None
+                ) -> Control:
+        """Outer loops -> inner law -> modulation limit -> realizable-reference anti-windup
+        (MODELS.md sections 4 and 6). ``v`` is the model's variable view; ``ff`` optional
+        feed-forwards per axis (``{"d": ...}``) added to the PI outputs."""
+        p = self.p
+        loops = self.outer_loops()
+        ctrl = self.controller(R, gains)
+        ff = ff or {}
+        parts = []
+        for lp in loops:
+            sp = v.vdc_set if lp.name == "vdc" else v[f"sp_{lp.axis}"]
+            x = v[lp.state] if lp.has_state else None
+            parts.append(reference(lp, sp, signals, x, gains[f"kp_{lp.axis}"], p.i_max,
+                                   ff.get(lp.axis, 0.0)))
+        i_ref = parts[0][2] + 1j * parts[1][2]
+        xc = {s: v[s] for s in ctrl.states}
+        u_un, rates = ctrl.modulation(e, i, i_ref, vdc, v.vdc_set, R, X, w, xc)
+        u, sat = limit_magnitude(u_un, p.u_max)
+        if np.any(sat):
+            ia, rates_a = ctrl.realizable(u, e, i, vdc, v.vdc_set, R, X, w, xc)
+            i_real = np.where(sat, ia, i_ref)
+            rates = {k: np.where(sat, rates_a[k], r) for k, r in rates.items()}
+        else:
+            i_real = i_ref
+        rates = dict(rates)
+        for lp, (err, y_un, _y), y_a in zip(loops, parts, (i_real.real, i_real.imag),
+                                            strict=True):
+            if lp.has_state:
+                rates[lp.state] = pi_rate(err, lp.sign, gains[f"ki_{lp.axis}"], p.kaw, y_un, y_a)
+        return Control(i_ref, u_un, u, sat, rates)
+
+    def setpoint_residuals(self, v) -> dict[str, np.ndarray]:
+        """``0 = param - var`` for the setpoint variables."""
+        p = self.p
+        out = {"vdc_set": p.vdc_ref - v.vdc_set, "iext_set": p.i_ext - v.iext_set}
+        from ...control.outer import setpoint_name
+
+        for ax in ("d", "q"):
+            loop = self.opts[f"{ax}_loop"]
+            if loop != "vdc":
+                out[f"sp_{ax}"] = getattr(p, setpoint_name(loop, ax)) - v[f"sp_{ax}"]
+        return out
+
+    def init_control(self, v, e: np.ndarray, i: np.ndarray, vdc: np.ndarray,
+                     R: np.ndarray, X: np.ndarray, signals: dict[str, np.ndarray],
+                     ff: dict[str, np.ndarray] | None = None) -> None:
+        """Set the outer and controller states and the setpoints at an equilibrium with current
+        ``i`` (local frame): zero error everywhere, integrators at the steady references minus
+        the feed-forwards ``ff``."""
+        ff = ff or {}
+        from ...control.outer import setpoint_name
+
+        p = self.p
+        v.vdc_set = p.vdc_ref.copy()
+        v.iext_set = p.i_ext.copy()
+        comp = {"d": i.real, "q": i.imag}
+        for lp in self.outer_loops():
+            ic = comp[lp.axis]
+            if np.any(np.abs(ic) > p.i_max):
+                raise self.fail(np.abs(ic) > p.i_max,
+                                f"the operating point needs |i_{lp.axis}| = "
+                                f"{np.max(np.abs(ic)):.4g} > i_max")
+            if lp.name != "vdc":
+                par = setpoint_name(lp.name, lp.axis)
+                val = ic if lp.name == "fixed" else signals[lp.name]
+                getattr(p, par)[:] = val
+                setattr(v, f"sp_{lp.axis}", val)
+            if lp.has_state:
+                setattr(v, lp.state, ic - ff.get(lp.axis, 0.0))
+        ctrl = self.controller(R, self.gains(R, X))
+        for k, val in ctrl.init_states(e, i, vdc, R, X, np.ones_like(vdc)).items():
+            setattr(v, k, val)

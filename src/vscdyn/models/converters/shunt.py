@@ -1,0 +1,193 @@
+"""Shunt VSC devices: the paper's Figure 1 VSC (``VSC``: a rectifier feeding a DC load) and the
+``STATCOM`` (MODELS.md sections 1-4; the paper's eqs. 4-5, 11 and 15).
+
+One converter behind its coupling transformer ``R + jX`` at bus ``bus``. States: the branch
+current ``i_r``, ``i_i`` (network frame, from the bus into the converter), the DC voltage
+``vdc``, the measurement (:mod:`.measurement`), the outer integrators and the inner
+controller's states (:mod:`.base`)::
+
+    (X/w_b) di/dt      = V - (R + jX) i - V_dc u exp(j theta)                (eq. 4)
+    2 H_dc dV_dc/dt    = u_d i_d + u_q i_q - V_dc (1/R_dc + g_load) + i_ext   (eq. 5)
+    u = limit(law(e, i exp(-j theta), i*, V_dc, V_dc*), u_max)               (eq. 15 or PI)
+
+The network sees the injection ``-i`` at the bus. Defaults: ``VSC`` holds its DC voltage with
+``i_d`` (``d_loop="vdc"``) and keeps a fixed ``i_q`` (``q_loop="fixed"``, unity power factor
+unless the power flow says otherwise), optionally with a feed-forward of the DC demand
+(``kff = 1``); ``STATCOM`` holds its DC voltage with ``i_d`` and its bus
+voltage with ``i_q`` (``q_loop="vac"``; erratum E3).
+
+Initial operating point: ``q0`` is the reactive power the converter draws from its bus (pu,
+from the power flow; negative = it injects); the active power follows from the DC link's
+balance at ``V_dc = V_dc*``: ``E i_d - R |i|^2 = V_dc* (V_dc* (1/R_dc + g_load) - i_ext)``. The
+power flow must have the same draw at the bus (see :meth:`ShuntVSC.operating_point`).
+
+Outputs: local-frame currents and references, the switching function and its saturation
+``sat`` (1 while the limit is active) and ``u_ratio = |u_un|/u_max``, powers drawn (MW, Mvar),
+the energy ``w`` (s), its rate ``dw`` (pu, eq. 11), the error energy ``w_err`` and its current
+part ``w_err_i`` (MODELS.md section 3).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...errors import InitializationError
+from ..base import InitContext, Param, VarView, register
+from .base import CONTROL_PARAMS, ConverterModel
+from .branch import (
+    branch_rhs,
+    dc_current,
+    dc_link_rhs,
+    energy,
+    energy_rate,
+    error_energy,
+    to_local,
+    to_net,
+)
+from .measurement import init_measurement, measure, measurement_mass
+
+SHUNT_PARAMS: tuple[Param, ...] = (
+    Param("R", 0.005, description="coupling transformer resistance (system base)",
+          nonnegative=True),
+    Param("X", 0.15, description="coupling transformer reactance (system base)"),
+    Param("H_dc", 0.005, unit="s", description="DC capacitor C V_dcn^2 / (2 S_b)"),
+    Param("R_dc", 100.0, description="DC loss resistance"),
+    Param("g_load", 0.0, description="DC load conductance", nonnegative=True),
+    Param("i_ext", 0.0, description="DC current injected into the link (a load is negative)"),
+    Param("q0", 0.0, description="initial reactive power drawn from the bus (power flow)"),
+    Param("kff", 0.0, unit="-", description="DC-power feed-forward into i_d* (0 or 1)"),
+) + CONTROL_PARAMS
+
+
+@register
+class ShuntVSC(ConverterModel):
+    """The shunt VSC; see the module docstring."""
+
+    name = "VSC"
+    kind = "vsc"
+    core_states = ("i_r", "i_i", "vdc")
+    links = ("vr", "vi")
+    link_addresses = {"vr": "bus.{bus}.vr", "vi": "bus.{bus}.vi"}
+    params = SHUNT_PARAMS
+    default_options = {"controller": "ef", "dc_voltage": "reference", "r_basis": "branch",
+                       "measurement": "lag", "d_loop": "vdc", "q_loop": "fixed"}
+    loop_signs = {("vdc", "d"): 1.0, ("p", "d"): 1.0, ("vac", "q"): 1.0, ("q", "q"): -1.0}
+    output_names = ("i_d", "i_q", "id_ref", "iq_ref", "vdc", "u_d", "u_q", "u_mag", "sat",
+                    "u_ratio", "e", "theta", "freq", "p", "q", "w", "dw", "w_err", "w_err_i")
+
+    def check(self) -> None:
+        self.check_common()
+
+    def mass(self) -> dict[str, np.ndarray]:
+        p = self.p
+        m = {"i_r": p.X / self.w_b, "i_i": p.X / self.w_b, "vdc": 2.0 * p.H_dc}
+        m.update(measurement_mass(self.opts["measurement"], p.T_m))
+        return m
+
+    # ------------------------------------------------------------ equations
+    def _evaluate(self, v: VarView) -> dict[str, np.ndarray]:
+        p = self.p
+        V = v.vr + 1j * v.vi
+        i_net = v.i_r + 1j * v.i_i
+        g = self.gains(p.R, p.X)
+        m = measure(self.opts["measurement"], V, v, g["kp_pll"], g["ki_pll"], self.w_b)
+        i = to_local(i_net, m.theta)
+        s = m.e * np.conj(i)  # power drawn, as the controller measures it
+        signals = {"vdc": v.vdc, "vac": np.abs(m.e), "p": s.real, "q": s.imag}
+        c = self.control(v, m.e, i, v.vdc, m.w, p.R, p.X, signals, g,
+                         {"d": self.feedforward(v.vdc_set, v.iext_set, np.abs(m.e))})
+        return {"V": V, "i_net": i_net, "i": i, "m": m, "c": c}
+
+    def feedforward(self, vdc_set, i_ext, E):
+        """``kff * P_dc / E``: the d current that supplies the DC side's steady demand
+        ``P_dc = V_dc* (V_dc* (1/R_dc + g_load) - i_ext)`` at the DC reference (not the measured
+        voltage, which would add a negative-resistance loop); only for ``d_loop="vdc"``."""
+        p = self.p
+        if self.opts["d_loop"] != "vdc":
+            return 0.0
+        pdc = vdc_set * (vdc_set * (1.0 / p.R_dc + p.g_load) - i_ext)
+        return p.kff * pdc / np.maximum(E, 1e-3)
+
+    def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
+        p = self.p
+        ev = self._evaluate(v)
+        m, c, i_net = ev["m"], ev["c"], ev["i_net"]
+        di = branch_rhs(ev["V"], i_net, p.R, p.X, v.vdc * to_net(c.u, m.theta))
+        r = {"i_r": di.real, "i_i": di.imag,
+             "vdc": dc_link_rhs(dc_current(c.u, ev["i"]), v.vdc, p.R_dc, p.g_load, v.iext_set),
+             "vr": -i_net.real, "vi": -i_net.imag}
+        r.update(m.rates)
+        r.update(c.rates)
+        r.update(self.setpoint_residuals(v))
+        return r
+
+    # ------------------------------------------------------------ steady state
+    @staticmethod
+    def operating_point(E, q0, R, vdc, R_dc, g_load=0.0, i_ext=0.0):
+        """Steady local-frame current ``i_d + j i_q`` and active power drawn ``p0`` (pu) at bus
+        voltage magnitude ``E`` with reactive draw ``q0`` and ``V_dc`` held at ``vdc``.
+
+        ``i_q = -q0/E``; ``i_d`` is the smaller root of ``R i_d^2 - E i_d + c = 0`` with
+        ``c = P_dc + R i_q^2`` and ``P_dc = vdc (vdc (1/R_dc + g_load) - i_ext)`` (the power the
+        DC side takes). Returns NaN where no steady state exists (``E^2 < 4 R c``)."""
+        E = np.asarray(E, dtype=float)
+        iq = -np.asarray(q0) / E
+        c = vdc * (vdc * (1.0 / R_dc + g_load) - i_ext) + R * iq**2
+        disc = E**2 - 4.0 * R * c
+        root = np.sqrt(np.where(disc >= 0, disc, np.nan))
+        i_d = 2.0 * c / (E + root)
+        return i_d + 1j * iq, E * i_d
+
+    def init(self, v: VarView, ctx: InitContext) -> None:
+        p = self.p
+        V = v.vr + 1j * v.vi
+        E, theta = np.abs(V), np.angle(V)
+        vdc = p.vdc_ref.copy()
+        i, _p0 = self.operating_point(E, p.q0, p.R, vdc, p.R_dc, p.g_load, p.i_ext)
+        if np.any(~np.isfinite(i)):
+            raise InitializationError(
+                f"{self.name} {self.names[int(np.argmax(~np.isfinite(i)))]}: no steady state: "
+                "the DC load cannot be supplied through the coupling transformer at this bus "
+                "voltage (E^2 < 4 R P)")
+        u = (E - (p.R + 1j * p.X) * i) / vdc
+        bad = np.abs(u) > p.u_max * (1 + 1e-9)
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise InitializationError(
+                f"{self.name} {self.names[k]}: the operating point needs |u| = "
+                f"{abs(u[k]):.4g} > u_max = {p.u_max[k]:.4g} (raise vdc_ref, or lower the "
+                "reactive power); it cannot be reached with this DC voltage")
+        i_net = to_net(i, theta)
+        v.i_r, v.i_i, v.vdc = i_net.real, i_net.imag, vdc
+        init_measurement(self.opts["measurement"], V, v)
+        s = E * np.conj(i)
+        self.init_control(v, E + 0j, i, vdc, p.R, p.X,
+                          {"vdc": vdc, "vac": E, "p": s.real, "q": s.imag},
+                          {"d": self.feedforward(vdc, p.i_ext, E)})
+
+    # ------------------------------------------------------------ outputs
+    def outputs(self, v: VarView) -> dict[str, np.ndarray]:
+        p = self.p
+        ev = self._evaluate(v)
+        m, c, i, V, i_net = ev["m"], ev["c"], ev["i"], ev["V"], ev["i_net"]
+        s = V * np.conj(i_net) * self.sbase
+        return {
+            "i_d": i.real, "i_q": i.imag, "id_ref": c.i_ref.real, "iq_ref": c.i_ref.imag,
+            "vdc": v.vdc, "u_d": c.u.real, "u_q": c.u.imag, "u_mag": np.abs(c.u),
+            "sat": c.sat.astype(float), "u_ratio": np.abs(c.u_un) / p.u_max,
+            "e": np.abs(m.e), "theta": m.theta, "freq": m.w, "p": s.real, "q": s.imag,
+            "w": energy([i_net], [p.X], v.vdc, p.H_dc, self.w_b),
+            "dw": energy_rate([V], [i_net], [p.R], v.vdc, p.R_dc, p.g_load, v.iext_set),
+            "w_err": error_energy([i], [c.i_ref], [p.X], v.vdc, v.vdc_set, p.H_dc, self.w_b),
+            "w_err_i": error_energy([i], [c.i_ref], [p.X], v.vdc, v.vdc, p.H_dc, self.w_b),
+        }
+
+
+@register
+class STATCOM(ShuntVSC):
+    """A STATCOM: the shunt VSC holding its bus voltage (``q_loop="vac"``) and its DC voltage
+    (``d_loop="vdc"``); see the module docstring of :mod:`.shunt`."""
+
+    name = "STATCOM"
+    kind = "statcom"
+    default_options = dict(ShuntVSC.default_options, q_loop="vac")
