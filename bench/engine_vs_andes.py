@@ -1,0 +1,119 @@
+#!/usr/bin/env python
+"""vscdyn against ANDES on the same PSS/E files, same end time, same fixed step, in one run.
+
+    python bench/engine_vs_andes.py [--cases kundur_gencls,kundur_full,...] [--tstep 0.008333]
+
+ANDES runs in its own virtual environment (it is GPL and never imported by vscdyn): set
+``ANDES_PYTHON`` to its interpreter (default /work/venvs/andes/bin/python; create one with
+``python -m venv venv-andes && venv-andes/bin/pip install andes``). Both sides time only the
+time-domain run, after parsing, power flow and initialisation; each side's best of ``--repeat``.
+It prints one row per case: both wall times, the ratio ANDES / vscdyn and vscdyn's work counters,
+plus a profile summary of vscdyn's run on the first case (``--profile``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import json
+import os
+import pstats
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / "tests" / "data"
+CASES = {
+    "kundur_gencls": ("kundur/kundur.raw", "kundur/kundur_gencls_notoggle.dyr", 8),
+    "kundur_full": ("kundur/kundur.raw", "kundur/kundur_full_notoggle.dyr", 8),
+    "ieee14": ("ieee14/ieee14.raw", "ieee14/ieee14_notoggle.dyr", 9),
+    "wecc": ("wecc/wecc.raw", "wecc/wecc_full.dyr", 5),
+    "npcc": ("npcc/npcc.raw", "npcc/npcc_full.dyr", 4),
+}
+
+
+def run_vscdyn(raw: Path, dyr: Path, bus: int, tf: float, tstep: float, repeat: int,
+               profile: bool) -> dict:
+    import vscdyn
+
+    case = vscdyn.load_case(str(raw), dyr=str(dyr), ignore_unsupported=True)
+    built = vscdyn.prepare(case)
+    ev = [vscdyn.Fault(bus=str(bus), t_on=1.0, t_off=1.1)]
+    best, res = float("inf"), None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        res = vscdyn.simulate(built, tf, ev, dt=tstep)
+        best = min(best, time.perf_counter() - t0)
+    out = {"ok": res.status == "completed", "wall_s": best, "steps": res.stats["steps"],
+           "newton_iters": res.stats["newton_iters"], "nlu": res.stats["nlu"],
+           "n_vars": built.system.nz}
+    if profile:
+        pr = cProfile.Profile()
+        pr.enable()
+        vscdyn.simulate(built, tf, ev, dt=tstep)
+        pr.disable()
+        st = pstats.Stats(pr)
+        st.sort_stats("tottime")
+        rows = []
+        for (fn, line, name), (_cc, nc, tt, _ct, _) in list(st.stats.items()):
+            rows.append((tt, f"{Path(fn).name}:{line}({name})", nc))
+        rows.sort(reverse=True)
+        total = sum(r[0] for r in rows)
+        out["profile"] = [(f"{100 * tt / total:5.1f}%", name, n) for tt, name, n in rows[:12]]
+    return out
+
+
+def run_andes(raw: Path, dyr: Path, bus: int, tf: float, tstep: float, repeat: int) -> dict:
+    py = os.environ.get("ANDES_PYTHON", "/work/venvs/andes/bin/python")
+    if not Path(py).exists():
+        return {"ok": False, "error": f"no ANDES interpreter at {py} (set ANDES_PYTHON)"}
+    cmd = [py, str(ROOT / "bench" / "andes_peer.py"), "--raw", str(raw), "--dyr", str(dyr),
+           "--tf", str(tf), "--tstep", str(tstep), "--fault-bus", str(bus), "--t-on", "1.0",
+           "--t-off", "1.1", "--repeat", str(repeat)]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    try:
+        return json.loads(p.stdout.strip().splitlines()[-1])
+    except (IndexError, json.JSONDecodeError):
+        return {"ok": False, "error": p.stderr[-500:]}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--cases", default="kundur_gencls,kundur_full,ieee14,npcc")
+    ap.add_argument("--tf", type=float, default=20.0)
+    ap.add_argument("--tstep", type=float, default=1 / 120)
+    ap.add_argument("--repeat", type=int, default=1)
+    ap.add_argument("--profile", action="store_true")
+    ap.add_argument("--json", help="also write the rows to this file")
+    args = ap.parse_args(argv)
+    rows = []
+    print(f"{'case':>14} {'vars':>6} {'vscdyn s':>9} {'ANDES s':>9} {'ANDES/vscdyn':>13}  "
+          "(tf %.0f s, fixed step %.5f s)" % (args.tf, args.tstep))
+    for k, name in enumerate(args.cases.split(",")):
+        raw, dyr, bus = CASES[name]
+        raw, dyr = DATA / raw, DATA / dyr
+        if not raw.exists() or not dyr.exists():
+            print(f"{name:>14}  missing data files", file=sys.stderr)
+            continue
+        ours = run_vscdyn(raw, dyr, bus, args.tf, args.tstep, args.repeat,
+                          args.profile and k == 0)
+        peer = run_andes(raw, dyr, bus, args.tf, args.tstep, args.repeat)
+        ta = peer.get("tds_wall_s", float("nan"))
+        ratio = ta / ours["wall_s"] if peer.get("ok") else float("nan")
+        print(f"{name:>14} {ours['n_vars']:6d} {ours['wall_s']:9.3f} {ta:9.3f} {ratio:13.2f}  "
+              f"steps {ours['steps']}, Newton {ours['newton_iters']}, LU {ours['nlu']}"
+              + ("" if peer.get("ok") else f"  [ANDES: {peer.get('error', 'failed')[:80]}]"))
+        if "profile" in ours:
+            print("   vscdyn profile (share of run time, function, calls):")
+            for share, fn, n in ours["profile"]:
+                print(f"     {share} {fn} x{n}")
+        rows.append({"case": name, "vscdyn": ours, "andes": peer, "ratio": ratio})
+    if args.json:
+        Path(args.json).write_text(json.dumps(rows, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
