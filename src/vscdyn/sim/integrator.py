@@ -127,12 +127,36 @@ class Newton:
                 break
             self._factor(sys, z0, t, dh)
             fresh = True
+        return self._full_newton(sys, z0, t, dh, resid)
+
+    def _full_newton(self, sys: System, z0: np.ndarray, t: float, dh: float,
+                     resid) -> np.ndarray:
+        """Last resort: the Jacobian refreshed at every iterate.
+
+        When a limit switches inside a step (a converter saturating at fault inception), the
+        Jacobian of the step's starting point describes the unsaturated device and the chord
+        iteration contracts too slowly; full Newton from the same start converges.
+        """
+        z = z0.copy()
+        for _it in range(2 * self.max_iter):
+            self._factor(sys, z, t, dh)
+            R = resid(z)
+            self.counters.nfev += 1
+            self.counters.newton_iters += 1
+            if not np.all(np.isfinite(R)):
+                break
+            dz = self.lu.solve(-R)
+            z += dz
+            if float(np.max(np.abs(dz), initial=0.0)) <= self.tol:
+                self.eta = 1.0
+                self.age = 0
+                return z
         F = resid(z)
         name, val = sys.worst(F)
         raise SimulationError(
-            f"Newton iteration did not converge at t = {t:.6g} s (largest residual {val:.3g} "
-            f"in the equation of {name}); try a smaller time step, or check the device "
-            "parameters and the operating point")
+            f"Newton iteration did not converge at t = {t:.6g} s, even with the Jacobian "
+            f"refreshed at every iterate (largest residual {val:.3g} in the equation of {name});"
+            " try a smaller time step, or check the device parameters and the operating point")
 
 
 class TRBDF2:
