@@ -120,11 +120,11 @@ def cmd_cct(args) -> int:
     r = bus_fault_cct(_case(args), args.fault_bus, tol=args.tol, t_max=args.t_max,
                       dt=args.dt)
     if args.json:
-        print(json.dumps({"cct_s": r.cct_s, "bracket": r.bracket, "evaluations": r.evaluations,
-                          "bus": r.bus}))
+        print(json.dumps({"cct_s": r.cct_s, "bracket": list(r.bracket),
+                          "evaluations": r.n_evals, "bus": args.fault_bus}))
     else:
-        print(f"critical clearing time of a fault at bus {r.bus}: {r.cct_s:.4f} s "
-              f"(bracket {r.bracket[0]:.4f}-{r.bracket[1]:.4f} s, {r.evaluations} runs)")
+        print(f"critical clearing time of a fault at bus {args.fault_bus}: {r.cct_s:.4f} s "
+              f"(bracket {r.bracket[0]:.4f}-{r.bracket[1]:.4f} s, {r.n_evals} runs)")
     return 0
 
 

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pytest
 from sim.smib_fixture import XD1, XL, H, internal_emf, smib_case
@@ -102,17 +100,10 @@ def test_critical_clearing_time_equal_area():
 
 
 def _cct(b, tol=2.5e-4, dt=0.001):
-    lo, hi = 0.1, 0.4
-    while hi - lo > tol:
-        mid = 0.5 * (lo + hi)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", LossOfSynchronism)
-            res = simulate(b, 0.1 + mid + 2.0, [Fault("1", 0.1, 0.1 + mid, x=1e-9)], dt=dt)
-        if res.status == "completed":
-            lo = mid
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
+    from vscdyn.analysis.stability import bus_fault_cct
+
+    r = bus_fault_cct(b, "1", tol=tol, t_min=0.1, t_max=0.4, dt=dt, t_post=2.0, x_fault=1e-9)
+    return r.midpoint
 
 
 def test_cct_public_routine():
@@ -120,7 +111,7 @@ def test_cct_public_routine():
 
     c, pf = smib_case()
     b = build(c, pf, make_models(c))
-    r = bus_fault_cct(b, "1", tol=2e-3, t_max=0.6, dt=0.002, t_post=2.0)
+    r = bus_fault_cct(b, "1", tol=2e-3, t_max=0.6, dt=0.002, t_post=2.0, x_fault=1e-9)
     assert abs(r.cct_s - equal_area_cct()) < 3e-3
     assert r.bracket[0] <= r.cct_s <= r.bracket[1]
 
@@ -157,3 +148,17 @@ def test_adaptive_steps_follow_a_fine_fixed_step_run():
     first = after[h[after] > 0][0]
     assert h[first] == pytest.approx(0.002)
     assert h.max() > 3 * 0.002
+
+
+def test_eigenvalue_predicts_the_simulated_mode():
+    """The damped mode from the Jacobian equals the one matrix pencil finds in a small-disturbance
+    simulation of the same case (within 2 % in frequency and damping ratio)."""
+    from vscdyn.analysis.modes import dominant_mode, matrix_pencil
+
+    b = built(D=4.0)
+    lam = [m for m in eigenanalysis(b.system, b.z0).electromechanical()][0]
+    res = simulate(b, 8.0, [SetpointStep("gen.G.tm0", t=0.5, delta=0.01)], dt=0.002)
+    sel = res.t > 0.6
+    m = dominant_mode(matrix_pencil(res.t[sel], res["gen.G.delta"][sel]))
+    assert m.freq_hz == pytest.approx(lam["freq_hz"], rel=0.02)
+    assert m.damping_ratio == pytest.approx(lam["damping"], rel=0.02)
