@@ -149,8 +149,8 @@ class Case:
         for b in self.buses:
             if b.name == str(name):
                 return b
-        raise CaseError(f"unknown bus {name!r}; known buses: {_short([b.name for b in self.buses])}",
-                        self.source)
+        known = _short([b.name for b in self.buses])
+        raise CaseError(f"unknown bus {name!r}; known buses: {known}", self.source)
 
     def generator(self, name: str) -> Generator:
         for g in self.generators:
