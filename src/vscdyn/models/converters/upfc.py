@@ -71,6 +71,7 @@ integrators hold the references: every residual is zero.
 
 from __future__ import annotations
 
+import math
 from collections import defaultdict
 from types import SimpleNamespace
 from typing import Any, ClassVar
@@ -89,6 +90,7 @@ from ..base import InitContext, Model, Param, VarView, register
 CONTROLLER_OPTIONS = ("ef", "pi")
 DC_VOLTAGE_OPTIONS = ("reference", "measured")
 R_BASIS_OPTIONS = ("branch", "base")
+PI_STATES = ("xi_dsh", "xi_qsh", "xi_ds", "xi_qs")
 #: keys of a device dict that are not numeric parameters
 DEVICE_KEYS = ("model", "name", "bus", "node", "line", "controller", "dc_voltage", "r_basis")
 
@@ -109,7 +111,7 @@ class UPFC(Model):
         "vdc",  # DC-link voltage
         "vmir", "vmii", "vmjr", "vmji",  # measured (filtered) V_i and V_j, network frame
         "xi_p", "xi_q", "xi_dc", "xi_v",  # outer PI integrators (line P, line Q, V_dc, |V_i|)
-        "xi_dsh", "xi_qsh", "xi_ds", "xi_qs",  # inner PI integrators (controller "pi" only)
+        *PI_STATES,  # inner PI integrators (controller "pi"; otherwise algebraic, = 0)
     )
     links = ("vr", "vi", "vrj", "vij")
     link_addresses: ClassVar[dict[str, str]] = {
@@ -183,41 +185,66 @@ class UPFC(Model):
         self.r_basis = r_basis
         super().__init__(names, values, attrs, source)
         self._ff = bool(np.any(self.p.ff != 0))
+        # all parameters in one matrix whose rows are the ParamView arrays (views), so that the
+        # residual reads every instance's parameters with one call; in-place changes (init,
+        # SetpointStep) land in the matrix
+        self._pnames = tuple(x.name for x in self.params)
+        self._pmat = np.array([getattr(self.p, k) for k in self._pnames], dtype=float)
+        for row, k in enumerate(self._pnames):
+            setattr(self.p, k, self._pmat[row])
+        self._ctrl_cache: dict[tuple[float, ...], tuple[Any, Any]] = {}
 
     # ------------------------------------------------------------------ masses
     def mass(self) -> dict[str, np.ndarray]:
         p = self.p
-        return {"ishr": p.X_sh / self.w_b, "ishi": p.X_sh / self.w_b,
-                "isr": p.X_s / self.w_b, "isi": p.X_s / self.w_b, "vdc": 2.0 * p.H_dc,
-                "vmir": p.T_m, "vmii": p.T_m, "vmjr": p.T_m, "vmji": p.T_m}
+        m = {"ishr": p.X_sh / self.w_b, "ishi": p.X_sh / self.w_b,
+             "isr": p.X_s / self.w_b, "isi": p.X_s / self.w_b, "vdc": 2.0 * p.H_dc,
+             "vmir": p.T_m, "vmii": p.T_m, "vmjr": p.T_m, "vmji": p.T_m}
+        if self.controller != "pi":  # the PI integrators are unused: algebraic, held at 0
+            m.update({k: np.zeros(self.n) for k in PI_STATES})
+        return m
 
     # --------------------------------------------------------------- controllers
-    def _controllers(self):
-        p = self.p
+    def _controllers(self, p: Any, ops: Any):
+        """The controller-slot objects for parameters ``p`` (arrays, or one instance's floats;
+        the latter are cached by their parameter values)."""
+        if ops is _PY:
+            key = (p.r1, p.r2, p.r3, p.r4, p.R_sh, p.R_s, p.X_sh, p.X_s, p.a_pi)
+            hit = self._ctrl_cache.get(key)
+            if hit is None:
+                hit = self._ctrl_cache[key] = self._make_controllers(p, ops)
+            return hit
+        return self._make_controllers(p, ops)
+
+    def _make_controllers(self, p: Any, ops: Any):
         if self.controller == "ef":
-            r = [added_resistance(ratio, R, self.r_basis)
+            r = [ops.num(added_resistance(ratio, R, self.r_basis))
                  for ratio, R in ((p.r1, p.R_sh), (p.r2, p.R_sh), (p.r3, p.R_s), (p.r4, p.R_s))]
             return (EnergyFunctionController(r[0], r[1], self.dc_voltage),
                     EnergyFunctionController(r[2], r[3], self.dc_voltage))
         kp_sh, ki_sh = imc_gains(p.R_sh, p.X_sh, self.w_b, p.a_pi)
         kp_s, ki_s = imc_gains(p.R_s, p.X_s, self.w_b, p.a_pi)
-        return PICurrentController(kp_sh, ki_sh), PICurrentController(kp_s, ki_s)
+        return (PICurrentController(ops.num(kp_sh), ops.num(ki_sh)),
+                PICurrentController(ops.num(kp_s), ops.num(ki_s)))
 
-    def _signals(self, v: VarView) -> SimpleNamespace:
-        """Every intermediate quantity of the equations (used by residual and outputs).
+    def _signals(self, v: Any, p: Any, ops: Any = None) -> SimpleNamespace:
+        """Every quantity of the equations (module docstring), for the residual and outputs.
 
-        The outer PI blocks are written out here rather than through :func:`pi_aw` because
-        their limits act on complex magnitudes (``|i*| <= limit``), not per axis; the law is
-        the same (``y = Kp err + xi``, ``xi' = Ki err + k_aw (y - y_un)``). Kept lean: this runs
-        several times per time step (numpy overhead dominates for a few instances).
+        ``v`` and ``p`` give the variables and parameters by name, either as numpy arrays
+        (``ops = _NP``) or as one instance's Python numbers (``ops = _PY``): the same code
+        serves both, and the scalar form is what the residual uses (numpy's per-call overhead
+        dominates for a handful of instances). The outer PI blocks are written out rather
+        than through :func:`~vscdyn.control.blocks.pi_aw` because their limits act on complex
+        magnitudes (``|i*| <= limit``), not per axis; the law is the same (``y = Kp err + xi``,
+        ``xi' = Ki err + k_aw (y - y_un)``).
         """
-        p = self.p
+        ops = ops or _NP
         s = SimpleNamespace()
         s.Vi = v.vr + 1j * v.vi
         s.Vj = v.vrj + 1j * v.vij
         Vmi = v.vmir + 1j * v.vmii
-        E = np.abs(Vmi)
-        Es = np.maximum(E, 1e-6)
+        E = abs(Vmi)
+        Es = ops.maximum(E, 1e-6)
         s.E = E
         s.rot = rot = Vmi.conjugate() / Es  # e^{-j theta}
         s.ish_n = v.ishr + 1j * v.ishi
@@ -231,7 +258,7 @@ class UPFC(Model):
         err_p = p.p_ref - s_line.real
         err_q = p.q_ref - s_line.imag
         is_ref_un = (p.kp_p * err_p + v.xi_p) - 1j * (p.kp_q * err_q + v.xi_q)
-        s.is_ref, s.sat_is = _limit(is_ref_un, p.is_max, 1.0)
+        s.is_ref, s.sat_is = _limit(is_ref_un, p.is_max, 1.0, ops)
         err_dc = p.vdc_ref - vdc
         err_v = p.v_ref - E
         ish_ref_un = (p.kp_dc * err_dc + v.xi_dc) + 1j * (p.kp_v * err_v + v.xi_v)
@@ -239,16 +266,16 @@ class UPFC(Model):
             # the series converter's DC power, estimated as Re((E - e_j) conj(i_s)) - R_s|i_s|^2
             ps_ff = ((E - ej) * is_.conjugate()).real - p.R_s * (is_.real ** 2 + is_.imag ** 2)
             ish_ref_un = ish_ref_un - p.ff * ps_ff / Es
-        s.ish_ref, s.sat_ish = _limit(ish_ref_un, p.ish_max, 1.0)
+        s.ish_ref, s.sat_ish = _limit(ish_ref_un, p.ish_max, 1.0, ops)
         # --- inner control (the controller slot)
-        c_sh, c_s = self._controllers()
+        c_sh, c_s = self._controllers(p, ops)
         u_sh_cmd, d_sh = c_sh.modulation(E + 0j, ish, s.ish_ref, vdc, p.vdc_ref, p.R_sh,
                                          p.X_sh, 1.0, {"xi_d": v.xi_dsh, "xi_q": v.xi_qsh})
         u_s_cmd, d_s = c_s.modulation(E - ej, is_, s.is_ref, vdc, p.vdc_ref, p.R_s, p.X_s, 1.0,
                                       {"xi_d": v.xi_ds, "xi_q": v.xi_qs})
-        s.u_sh, s.sat_ush = _limit(u_sh_cmd, p.u_max, p.knee)
-        umax_s = np.minimum(p.u_max, p.vs_max / np.maximum(np.abs(vdc), 1e-3))
-        s.u_s, s.sat_vs = _limit(u_s_cmd, umax_s, p.knee)
+        s.u_sh, s.sat_ush = _limit(u_sh_cmd, p.u_max, p.knee, ops)
+        umax_s = ops.minimum(p.u_max, p.vs_max / ops.maximum(abs(vdc), 1e-3))
+        s.u_s, s.sat_vs = _limit(u_s_cmd, umax_s, p.knee, ops)
         dv_sh = vdc * (u_sh_cmd - s.u_sh)  # voltage the limit withholds (local frame)
         dv_s = vdc * (u_s_cmd - s.u_s)
         # --- anti-windup (back-calculation on the current shortfall)
@@ -260,32 +287,47 @@ class UPFC(Model):
             "xi_dc": p.ki_dc * err_dc + p.k_aw * short_sh.real,
             "xi_v": p.ki_v * err_v + p.k_aw * short_sh.imag,
         }
-        if self.controller == "pi":
+        if self.controller != "pi":
+            s.dxi.update({k: -getattr(v, k) for k in PI_STATES})  # 0 = -xi (unused)
+        else:
             s.dxi.update({"xi_dsh": d_sh["xi_d"] + p.a_pi * dv_sh.real,
                           "xi_qsh": d_sh["xi_q"] + p.a_pi * dv_sh.imag,
                           "xi_ds": d_s["xi_d"] + p.a_pi * dv_s.real,
                           "xi_qs": d_s["xi_q"] + p.a_pi * dv_s.imag})
-        return s
-
-    # ----------------------------------------------------------------- residual
-    def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
-        p = self.p
-        s = self._signals(v)
-        back = np.conj(s.rot)  # e^{j theta}
-        f_sh = s.Vi - (p.R_sh + 1j * p.X_sh) * s.ish_n - s.vdc * s.u_sh * back
-        f_s = s.Vi - s.Vj - (p.R_s + 1j * p.X_s) * s.is_n - s.vdc * s.u_s * back
-        f_dc = ((s.u_sh * np.conj(s.ish)).real + (s.u_s * np.conj(s.is_)).real
-                - s.vdc / p.R_dc)
+        # --- branch and DC-link equations (network frame)
+        back = rot.conjugate()  # e^{j theta}
+        f_sh = s.Vi - (p.R_sh + 1j * p.X_sh) * s.ish_n - vdc * s.u_sh * back
+        f_s = s.Vi - s.Vj - (p.R_s + 1j * p.X_s) * s.is_n - vdc * s.u_s * back
+        f_dc = ((s.u_sh * ish.conjugate()).real + (s.u_s * is_.conjugate()).real
+                - vdc / p.R_dc)
         inj_i = -(s.ish_n + s.is_n)
-        out = {
+        s.f = {
             "ishr": f_sh.real, "ishi": f_sh.imag, "isr": f_s.real, "isi": f_s.imag,
             "vdc": f_dc,
             "vmir": v.vr - v.vmir, "vmii": v.vi - v.vmii,
             "vmjr": v.vrj - v.vmjr, "vmji": v.vij - v.vmji,
             "vr": inj_i.real, "vi": inj_i.imag, "vrj": s.is_n.real, "vij": s.is_n.imag,
+            **s.dxi,
         }
-        out.update(s.dxi)
-        return out
+        return s
+
+    # ----------------------------------------------------------------- residual
+    def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
+        u = v._u
+        if u.ndim != 2:  # not the (n_local, n_instances) layout of the assembly
+            return self._signals(v, self.p, _NP).f
+        names = self.local_names()
+        pnames = self._pnames
+        P = self._pmat.T.tolist()
+        U = u.T.tolist()
+        keys: list[str] = []
+        rows = []
+        for k in range(self.n):
+            f = self._signals(SimpleNamespace(**dict(zip(names, U[k], strict=True))),
+                              SimpleNamespace(**dict(zip(pnames, P[k], strict=True))), _PY).f
+            keys = keys or list(f)
+            rows.append([f[key] for key in keys])
+        return dict(zip(keys, np.array(rows, dtype=float).T, strict=True))
 
     # ------------------------------------------------------------------ outputs
     def energy(self, v: VarView) -> tuple[np.ndarray, np.ndarray]:
@@ -303,7 +345,7 @@ class UPFC(Model):
 
     def outputs(self, v: VarView) -> dict[str, np.ndarray]:
         p = self.p
-        s = self._signals(v)
+        s = self._signals(v, p, _NP)
         w, dw = self.energy(v)
         w_err = (0.5 * p.X_sh / self.w_b * np.abs(s.ish - s.ish_ref) ** 2
                  + 0.5 * p.X_s / self.w_b * np.abs(s.is_ - s.is_ref) ** 2
@@ -361,7 +403,7 @@ class UPFC(Model):
         v.xi_dc = ish.real + p.ff * ps_ff / E
         v.xi_v = ish.imag
         if self.controller == "pi":
-            c_sh, c_s = self._controllers()
+            c_sh, c_s = self._controllers(p, _NP)
             one = np.ones_like(E)
             x_sh = c_sh.init_states(E + 0j, ish, vdc, p.R_sh, p.X_sh, one)
             x_s = c_s.init_states(E - Vj * rot, is_, vdc, p.R_s, p.X_s, one)
@@ -426,23 +468,29 @@ class UPFC(Model):
         return out
 
 
-def _limit(u: np.ndarray, umax: np.ndarray | float, knee: np.ndarray | float
-           ) -> tuple[np.ndarray, np.ndarray]:
+def _limit(u: Any, umax: Any, knee: Any, ops: Any) -> tuple[Any, Any]:
     """Magnitude limiter ``|u| <= umax`` with a smooth knee; returns ``(u_lim, saturated)``.
 
     Below ``knee*umax`` the magnitude passes unchanged; above, it bends smoothly (C2) towards
     ``umax``: ``m_lim = k + (umax - k) tanh((m - k)/(umax - k))`` with ``k = knee*umax``.
     ``knee = 1`` is the hard limiter of :func:`~vscdyn.control.blocks.limit_magnitude`. The
-    smooth knee keeps the Jacobian continuous, so that the Newton iteration of the implicit
-    integrator converges when a limit switches on within a step. ``saturated`` is
-    ``|u| > umax`` (the command beyond the limit).
+    smooth knee keeps the Jacobian continuous where a limit switches on. ``saturated`` is 1.0
+    where ``|u| > umax`` (the command beyond the limit), else 0.0.
     """
-    m = np.abs(u)
+    m = abs(u)
     k = knee * umax
     w = umax - k
-    if np.all(knee >= 1.0):
-        m_lim = np.minimum(m, umax)
+    if ops.all(knee >= 1.0):
+        m_lim = ops.minimum(m, umax)
     else:
-        ww = np.maximum(w, 1e-12)
-        m_lim = np.minimum(m, k + ww * np.tanh(np.maximum(m - k, 0.0) / ww))
-    return u * (m_lim / np.maximum(m, 1e-12)), (m > umax).astype(float)
+        ww = ops.maximum(w, 1e-12)
+        m_lim = ops.minimum(m, k + ww * ops.tanh(ops.maximum(m - k, 0.0) / ww))
+    return u * (m_lim / ops.maximum(m, 1e-12)), ops.flag(m > umax)
+
+
+#: numpy operations (arrays of instances, or trajectories)
+_NP = SimpleNamespace(maximum=np.maximum, minimum=np.minimum, tanh=np.tanh, all=np.all,
+                      flag=lambda b: np.asarray(b, dtype=float), num=lambda x: x)
+#: the same operations on Python numbers (one instance; the residual's fast path)
+_PY = SimpleNamespace(maximum=max, minimum=min, tanh=math.tanh, all=bool, flag=float,
+                      num=float)

@@ -1,0 +1,149 @@
+"""``report.md``: the paper's claims side by side with our numbers, and whether each holds."""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+from ..sim.results import atomic_write_text
+from .scenarios import GENERATORS, SCENARIOS
+
+TOL_PCT = 10.0  # a reduction within 10 points of the paper's counts as reproduced
+
+
+def _f(x: Any, fmt: str = "{:.1f}") -> str:
+    return "n/a" if x is None else fmt.format(x)
+
+
+def _claim_rows(m: dict[str, Any]) -> list[str]:
+    red = m.get("reductions_pct", {})
+    paper = m["paper"]["first_negative_swing_reduction_pct"]
+    rows = ["| claim | paper | ours (E4 'branch', `ef`) | ours (E4 'base', `ef_base`) | "
+            "reproduced? |", "| --- | --- | --- | --- | --- |"]
+    for g in GENERATORS:
+        a = red.get("ef", {}).get(g, {}).get("first_negative_swing")
+        b = red.get("ef_base", {}).get(g, {}).get("first_negative_swing")
+        ok = [x is not None and abs(x - paper[g]) <= TOL_PCT for x in (a, b)]
+        verdict = "yes" if all(ok) else ("partly (one reading)" if any(ok) else "**no**")
+        rows.append(f"| first negative swing of {g} reduced | {paper[g]:.0f} % | {_f(a)} % | "
+                    f"{_f(b)} % | {verdict} |")
+    sc = m["scenarios"]
+    for g in GENERATORS:
+        base = sc["no_upfc"][g].get("settling_time_s")
+        vals = [sc.get(n, {}).get(g, {}).get("settling_time_s") for n in ("ef", "ef_base")]
+        ok = [v is not None and base is not None and v < base for v in vals]
+        verdict = "yes" if all(ok) else ("partly (one reading)" if any(ok) else "**no**")
+        rows.append(f"| {g} damped sooner (2 % settling time) | shorter than without UPFC | "
+                    f"{_f(vals[0])} s vs {_f(base)} s | {_f(vals[1])} s vs {_f(base)} s | "
+                    f"{verdict} |")
+    for g in GENERATORS:
+        r_ef = red.get("ef", {}).get(g, {}).get("first_negative_swing")
+        r_0 = red.get("r0", {}).get(g, {}).get("first_negative_swing")
+        ok = r_ef is not None and r_0 is not None and r_0 < r_ef
+        rows.append(f"| {g}: improvement smaller with r = 0 (figs. 8-9) | yes | "
+                    f"`r0` {_f(r_0)} % vs `ef` {_f(r_ef)} % | - | "
+                    f"{'yes' if ok else '**no**'} |")
+    return rows
+
+
+def _metric_rows(m: dict[str, Any]) -> list[str]:
+    rows = ["| scenario | gen | p0 (MW) | fault dip (MW) | first neg. swing (MW) | "
+            "settling (s) | damping ratio (MP) | f (Hz) | damping ratio (eig) | status |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for n, s in m["scenarios"].items():
+        for g in GENERATORS:
+            x = s[g]
+            eig = m["eigen"].get(n, {}).get("per_generator", {}).get(g, {})
+            if "error" in x:
+                rows.append(f"| {n} | {g} | {x['error']} | | | | | | | {s['status']} |")
+                continue
+            rows.append(
+                f"| {n} | {g} | {_f(x['p0_mw'])} | {_f(x['fault_dip_mw'])} | "
+                f"{_f(x['first_negative_swing_mw'])} | {_f(x['settling_time_s'], '{:.2f}')} | "
+                f"{_f(x['damping_ratio'], '{:.4f}')} | {_f(x['frequency_hz'], '{:.3f}')} | "
+                f"{_f(eig.get('damping_ratio'), '{:.4f}')} | {s['status']} |")
+    return rows
+
+
+def _why(m: dict[str, Any]) -> list[str]:
+    sc, eig = m["scenarios"], m["eigen"]
+    lines = []
+    zb = {g: eig["no_upfc"]["per_generator"].get(g, {}).get("damping_ratio")
+          for g in GENERATORS}
+    for n in ("ef", "ef_base", "r0", "pi"):
+        if n not in sc:
+            continue
+        z = {g: eig[n]["per_generator"].get(g, {}).get("damping_ratio") for g in GENERATORS}
+        u = sc[n].get("upfc", {})
+        lines.append(
+            f"- `{n}`: linearised damping ratio of the G1 mode {_f(zb['G1'], '{:.4f}')} -> "
+            f"{_f(z['G1'], '{:.4f}')}, of the G2 mode {_f(zb['G2'], '{:.4f}')} -> "
+            f"{_f(z['G2'], '{:.4f}')}; the series converter is at its injection limit for "
+            f"{_f(u.get('series_limit_time_s'), '{:.2f}')} s of the 20 s, DC voltage "
+            f"{_f(u.get('vdc_min'), '{:.3f}')}..{_f(u.get('vdc_max'), '{:.3f}')} pu"
+            + (f"; unstable modes: {len(eig[n]['unstable'])}" if eig[n].get("unstable") else "")
+            + ".")
+    return lines
+
+
+def write_report(out_dir: str, m: dict[str, Any]) -> str:
+    """Write ``report.md`` from the metrics dictionary; returns its path."""
+    dtc = m.get("dt_check", {})
+    s = m["settings"]
+    text = [
+        "# Reproduction of Tavana et al. (2013), section 6: 3-machine system with a UPFC",
+        "",
+        f"Case `paper3m` ({m['machines']} machine models; PAPER_CASE.md lists every "
+        "assumption), three-phase fault at bus 5 from "
+        f"{s['fault']['t_on']:.2f} s to {s['fault']['t_off']:.2f} s, {s['tf_s']:.0f} s "
+        f"simulated with {s['integrator']} at dt = {s['dt_s'] * 1e3:.1f} ms "
+        f"(wall time {m.get('wall_s', 0):.1f} s for all runs).",
+        "",
+        "## The paper's claims and our numbers",
+        "",
+        *_claim_rows(m),
+        "",
+        "Reductions are `100 (no_upfc - scenario) / no_upfc` of the first negative swing "
+        "(depth below the pre-fault power of the first post-clearing excursion); negative "
+        "means the UPFC made it deeper. Erratum E4: 'branch' reads the paper's 35 % / 30 % as "
+        "ratios of the branch resistances (r1 = 0.35 R_sh ...), 'base' as ratios of the base "
+        "impedance (r1 = 0.35 pu ...).",
+        "",
+        "## Why (or why not)",
+        "",
+        "The UPFC's outer loops hold L4's active and reactive power at their pre-fault values "
+        "(PAPER_CASE.md, MODELS.md section 6). A line whose power is held constant no longer "
+        "carries the machines' swing power, which removes synchronising and damping power from "
+        "the electromechanical modes; PAPER_CASE.md's linearisation with classical machines "
+        "predicts exactly this (the swing eigenvalues move to the right). The added "
+        "dissipation r of eq. (16) acts on the converter's current errors, i.e. on "
+        "millisecond dynamics, and changes the swings little. What we find:",
+        "",
+        *_why(m),
+        "",
+        "The paper's data (its ref. [14]) are not published (erratum E6); our case is the WSCC "
+        "9-bus system mapped onto the published facts, so a quantitative match is not "
+        "expected, but the sign of the effect is a property of constant-power control.",
+        "",
+        "## Metrics per scenario",
+        "",
+        *_metric_rows(m),
+        "",
+        "Damping ratio (MP): matrix pencil on the post-fault P(t); (eig): the linearised "
+        "system's mode in which the generator's rotor participates most.",
+        "",
+        "## Time-step check",
+        "",
+        (f"`{dtc.get('scenario')}` re-run at dt = {dtc.get('dt_half_s', 0) * 1e3:.1f} ms: "
+         "absolute differences of the metrics (and of P(t) between 2 s and 10 s): " + "; ".join(
+             f"{g}: " + ", ".join(f"{k} {_f(v, '{:.3g}')}" for k, v in dtc.get(g, {}).items())
+             for g in GENERATORS)) if dtc else "not run",
+        "",
+        "## Scenarios",
+        "",
+        *[f"- `{k}`: {v.title} (paper: {v.paper})" for k, v in SCENARIOS.items()],
+        "",
+    ]
+    path = os.path.join(out_dir, "report.md")
+    atomic_write_text(path, lambda fh: fh.write("\n".join(text)))
+    return path
