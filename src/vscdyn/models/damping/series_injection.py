@@ -1,0 +1,70 @@
+r"""Ideal series power injector (model ``SERIESINJ``): the power-injection model of a UPFC's
+series branch with an instantaneous, lossless power loop.
+
+Between bus ``i`` (``bus``) and its output node ``j`` (``node``) it injects ``P_L + j Q_L`` into
+the line at ``j`` and draws ``P_L + j Q_i`` from ``i`` (the active power passes through, as
+through a lossless converter pair whose shunt side gives back the series side's power; ``Q_i``
+is the shunt side's fixed reactive demand)::
+
+    P_L = p_set + p_aux        Q_L = q_set + q_aux        Q_i = qi_set
+    I_j = conj((P_L + j Q_L) / V_j)        I_i = -conj((P_L + j Q_i) / V_i)
+    0 = -p_aux (+ contributions)           0 = -q_aux (+ contributions)
+
+``p_aux`` and ``q_aux`` are the auxiliary inputs damping controllers add to. This device makes
+the derivation of :mod:`vscdyn.models.damping.tef` exact (``dP_i = -dP_L``, ``dQ_i = 0``); the
+tests use it. The power flow must hold the same injections (e.g. ``extra_injections`` of
+:func:`vscdyn.network.powerflow.power_flow`: ``+S_L`` at ``j``, ``-(p_set + j qi_set)`` at
+``i``).
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+import numpy as np
+
+from ..base import InitContext, Model, Param, VarView, register
+
+
+@register
+class SERIESINJ(Model):
+    """Ideal series power injector; see the module docstring."""
+
+    name = "SERIESINJ"
+    kind = "sinj"
+    family = "converter"
+    init_order = 70
+    algebs = ("p_aux", "q_aux")
+    links = ("vr", "vi", "vrj", "vij")
+    link_addresses: ClassVar[dict[str, str]] = {
+        "vr": "bus.{bus}.vr", "vi": "bus.{bus}.vi", "vrj": "bus.{node}.vr",
+        "vij": "bus.{node}.vi"}
+    params = (
+        Param("p_set", description="active power into the line at j (pu)"),
+        Param("q_set", 0.0, description="reactive power into the line at j (pu)"),
+        Param("qi_set", 0.0, description="reactive power drawn from bus i (pu)"),
+    )
+    output_names = ("p_line", "q_line", "p_aux", "q_aux")
+
+    def _currents(self, v: VarView):
+        p = self.p
+        pl = p.p_set + v.p_aux
+        Vi = v.vr + 1j * v.vi
+        Vj = v.vrj + 1j * v.vij
+        ij = np.conj((pl + 1j * (p.q_set + v.q_aux)) / Vj)
+        ii = -np.conj((pl + 1j * p.qi_set) / Vi)
+        return ii, ij, Vj
+
+    def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
+        ii, ij, _ = self._currents(v)
+        return {"p_aux": -v.p_aux, "q_aux": -v.q_aux, "vr": ii.real, "vi": ii.imag,
+                "vrj": ij.real, "vij": ij.imag}
+
+    def init(self, v: VarView, ctx: InitContext) -> None:
+        v.p_aux = np.zeros(self.n)
+        v.q_aux = np.zeros(self.n)
+
+    def outputs(self, v: VarView) -> dict[str, np.ndarray]:
+        _ii, ij, Vj = self._currents(v)
+        s = Vj * np.conj(ij) * self.sbase
+        return {"p_line": s.real, "q_line": s.imag, "p_aux": v.p_aux, "q_aux": v.q_aux}
