@@ -64,12 +64,13 @@ def test_sorted_by_energy_and_energy_value():
 def test_fixed_order_and_reconstruction():
     t = np.arange(0.0, 8.0, 0.01)
     y = synth(t, TWO)
-    fit = matrix_pencil_fit(t, y, order=4, detrend="none")
+    # max_samples above the 800 samples: no resampling, so the fit is exact to round-off
+    fit = matrix_pencil_fit(t, y, order=4, detrend="none", max_samples=1000)
     assert fit.order == 4
     assert len(fit.modes) == 2
     assert np.max(np.abs(fit.reconstruct(t) - y)) < 1e-9
     # too low a fixed order cannot represent both modes
-    fit2 = matrix_pencil_fit(t, y, order=2, detrend="none")
+    fit2 = matrix_pencil_fit(t, y, order=2, detrend="none", max_samples=1000)
     assert len(fit2.modes) == 1
     assert np.max(np.abs(fit2.reconstruct(t) - y)) > 1e-2
 

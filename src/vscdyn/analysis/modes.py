@@ -165,7 +165,7 @@ def matrix_pencil_fit(
     max_order: int | None = None,
     pencil_fraction: float = 0.4,
     detrend: Detrend = "final",
-    max_samples: int = 1000,
+    max_samples: int = 600,
 ) -> MatrixPencilFit:
     """Estimate the modes of ``y(t)`` by the SVD matrix pencil (see module docstring).
 
