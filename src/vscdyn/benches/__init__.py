@@ -15,11 +15,13 @@ from typing import Any
 
 from .base import Bench
 from .rectifier import vsc_rectifier
+from .sssc_smib import sssc_smib
 from .statcom_smib import statcom_smib
 
 BENCHES: dict[str, Callable[..., Bench]] = {
     "vsc_rectifier": vsc_rectifier,
     "statcom_smib": statcom_smib,
+    "sssc_smib": sssc_smib,
 }
 
 
@@ -30,4 +32,4 @@ def bench(name: str, **device: Any) -> Bench:
     return BENCHES[name](**device)
 
 
-__all__ = ["BENCHES", "Bench", "bench", "statcom_smib", "vsc_rectifier"]
+__all__ = ["BENCHES", "Bench", "bench", "sssc_smib", "statcom_smib", "vsc_rectifier"]

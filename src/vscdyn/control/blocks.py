@@ -36,5 +36,6 @@ def limit_magnitude(u: np.ndarray, umax: np.ndarray | float) -> tuple[np.ndarray
     """Scale a complex vector back to ``|u| <= umax``; returns ``(u_limited, saturated mask)``."""
     mag = np.abs(u)
     sat = mag > umax
-    scale = np.where(sat, umax / np.where(mag > 0, mag, 1.0), 1.0)
+    # ufuncs only (np.where costs ~15 ufunc calls on small arrays); mag = 0 gives scale 1
+    scale = np.minimum(1.0, umax / np.maximum(mag, 1e-300))
     return u * scale, sat

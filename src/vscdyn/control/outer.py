@@ -92,7 +92,7 @@ class OuterLoop:
     def error(self, setpoint: np.ndarray, signals: dict[str, np.ndarray]) -> np.ndarray:
         """``setpoint - measured`` (zero for a fixed reference)."""
         if self.name == "fixed":
-            return np.zeros_like(setpoint)
+            return 0.0 * setpoint
         return setpoint - signals[self.name]
 
 
@@ -100,7 +100,7 @@ def pi_reference(err: np.ndarray, x: np.ndarray, sign: float, kp: np.ndarray | f
                  i_max: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
     """``(y_un, y)``: the unlimited and the limited current reference of a PI outer loop."""
     y_un = kp * sign * err + x
-    return y_un, np.clip(y_un, -i_max, i_max)
+    return y_un, np.minimum(np.maximum(y_un, -i_max), i_max)
 
 
 def pi_rate(err: np.ndarray, sign: float, ki: np.ndarray | float, kaw: np.ndarray | float,
@@ -117,6 +117,6 @@ def reference(loop: OuterLoop, setpoint: np.ndarray, signals: dict[str, np.ndarr
     current, so that the DC-voltage PI only has to correct the rest)."""
     err = loop.error(setpoint, signals)
     if not loop.has_state:
-        return err, setpoint, np.clip(setpoint, -i_max, i_max)
+        return err, setpoint, np.minimum(np.maximum(setpoint, -i_max), i_max)
     y_un, y = pi_reference(err, x + ff, loop.sign, kp, i_max)
     return err, y_un, y

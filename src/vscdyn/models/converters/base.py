@@ -90,6 +90,15 @@ class Control:
     rates: dict[str, np.ndarray]  # right-hand sides of the outer and controller states
 
 
+@dataclass(frozen=True)
+class Slots:
+    """The filled slots of a variant: effective gains, inner controller, outer loops."""
+
+    gains: dict[str, np.ndarray]
+    ctrl: Any
+    loops: tuple[OuterLoop, OuterLoop]
+
+
 class ConverterModel(Model):
     """Base of the VSC device models; see the module docstring."""
 
@@ -199,20 +208,38 @@ class ConverterModel(Model):
             OuterLoop(o[f"{ax}_loop"], ax, self.loop_signs.get((o[f"{ax}_loop"], ax), 1.0))
             for ax in ("d", "q"))
 
-    def gains(self, R: np.ndarray, X: np.ndarray) -> dict[str, np.ndarray]:
-        """Effective gains: the NaN defaults replaced (they depend on ``w_b`` and the branch).
-
-        Cached; the cache key is the bytes of the parameters involved, so a gain changed by an
-        event is seen at once."""
-        p = self.p
-        key = b"".join(np.asarray(getattr(p, n)).tobytes() for n in _GAIN_PARAMS)
-        key += np.asarray(R).tobytes() + np.asarray(X).tobytes() + repr(self.w_b).encode()
-        cache = self.__dict__.get("_gain_cache")
+    def slots(self, R: np.ndarray, X: np.ndarray) -> Slots:
+        """The effective gains, the inner controller and the outer loops of this variant, built
+        from the current parameters. Cached: the key is the bytes of the parameters involved,
+        so a gain changed by an event is seen at once."""
+        key = self._slot_matrix().tobytes() + np.asarray(R).tobytes() + np.asarray(X).tobytes()
+        key += repr(self.w_b).encode()
+        cache = self.__dict__.get("_slot_cache")
         if cache is not None and cache[0] == key:
             return cache[1]
         g = self._gains(R, X)
-        self.__dict__["_gain_cache"] = (key, g)
-        return g
+        sl = Slots(g, self.controller(R, g), self.outer_loops())
+        self.__dict__["_slot_cache"] = (key, sl)
+        return sl
+
+    _slot_params: ClassVar[tuple[str, ...]] = _GAIN_PARAMS + ("r1", "r2")
+
+    def _slot_matrix(self) -> np.ndarray:
+        """The slot parameters as rows of one matrix; the ParamView arrays are made views of
+        its rows (once), so in-place changes (init, events) land in it and one ``tobytes``
+        keys the cache."""
+        mat = self.__dict__.get("_slot_mat")
+        if mat is None:
+            p = self.p
+            mat = np.array([getattr(p, n) for n in self._slot_params], dtype=float)
+            for row, n in enumerate(self._slot_params):
+                setattr(p, n, mat[row])
+            self.__dict__["_slot_mat"] = mat
+        return mat
+
+    def gains(self, R: np.ndarray, X: np.ndarray) -> dict[str, np.ndarray]:
+        """Effective gains: the NaN defaults replaced (they depend on ``w_b`` and the branch)."""
+        return self.slots(R, X).gains
 
     def _gains(self, R: np.ndarray, X: np.ndarray) -> dict[str, np.ndarray]:
         p = self.p
@@ -251,14 +278,13 @@ class ConverterModel(Model):
     # ---------------------------------------------------- control pipeline
     def control(self, v, e: np.ndarray, i: np.ndarray, vdc: np.ndarray, w: np.ndarray,
                 R: np.ndarray, X: np.ndarray, signals: dict[str, np.ndarray],
-                gains: dict[str, np.ndarray], ff: dict[str, np.ndarray] | None = None
-                ) -> Control:
+                sl: Slots, ff: dict[str, np.ndarray] | None = None) -> Control:
         """Outer loops -> inner law -> modulation limit -> realizable-reference anti-windup
-        (MODELS.md sections 4 and 6). ``v`` is the model's variable view; ``ff`` optional
-        feed-forwards per axis (``{"d": ...}``) added to the PI outputs."""
+        (MODELS.md sections 4 and 6). ``v`` is the model's variable view, ``sl`` its
+        :meth:`slots`; ``ff`` optional feed-forwards per axis (``{"d": ...}``) added to the PI
+        outputs."""
         p = self.p
-        loops = self.outer_loops()
-        ctrl = self.controller(R, gains)
+        loops, ctrl, gains = sl.loops, sl.ctrl, sl.gains
         ff = ff or {}
         parts = []
         for lp in loops:
@@ -270,7 +296,7 @@ class ConverterModel(Model):
         xc = {s: v[s] for s in ctrl.states}
         u_un, rates = ctrl.modulation(e, i, i_ref, vdc, v.vdc_set, R, X, w, xc)
         u, sat = limit_magnitude(u_un, p.u_max)
-        if np.any(sat):
+        if sat.any():
             ia, rates_a = ctrl.realizable(u, e, i, vdc, v.vdc_set, R, X, w, xc)
             i_real = np.where(sat, ia, i_ref)
             rates = {k: np.where(sat, rates_a[k], r) for k, r in rates.items()}
@@ -321,6 +347,6 @@ class ConverterModel(Model):
                 setattr(v, f"sp_{lp.axis}", val)
             if lp.has_state:
                 setattr(v, lp.state, ic - ff.get(lp.axis, 0.0))
-        ctrl = self.controller(R, self.gains(R, X))
+        ctrl = self.slots(R, X).ctrl
         for k, val in ctrl.init_states(e, i, vdc, R, X, np.ones_like(vdc)).items():
             setattr(v, k, val)

@@ -40,25 +40,32 @@ def measurement_states(mode: str) -> tuple[str, ...]:
 
 @dataclass
 class Measured:
-    """The controller's view: frame angle, frame frequency, local-frame bus voltage."""
+    """The controller's view: the frame as the unit rotation ``rot = exp(-j theta)`` (so that
+    ``x_dq = x_net * rot``), the frame frequency ``w`` and the local-frame bus voltage ``e``."""
 
-    theta: np.ndarray
-    w: np.ndarray
+    rot: np.ndarray
+    w: np.ndarray | float
     e: np.ndarray  # complex, local frame
     rates: dict[str, np.ndarray]  # right-hand sides of the measurement states
+
+    @property
+    def theta(self) -> np.ndarray:
+        return -np.angle(self.rot)
 
 
 def measure(mode: str, v_net: np.ndarray, v, kp_pll, ki_pll, w_b: float) -> Measured:
     """Evaluate the measurement of bus voltage ``v_net`` from the model's variables ``v``."""
     vm = v.vm_r + 1j * v.vm_i
-    rates = {"vm_r": (v_net - vm).real, "vm_i": (v_net - vm).imag}
+    dv = v_net - vm
+    rates = {"vm_r": dv.real, "vm_i": dv.imag}
     if mode == "lag":
-        theta = np.angle(vm)
-        return Measured(theta, np.ones_like(theta), np.abs(vm) + 0j, rates)
+        mag = np.abs(vm)
+        return Measured(np.conj(vm) / np.maximum(mag, 1e-300), 1.0, mag + 0j, rates)
     theta = v.pll_th
     w, dth, ddw = srf_pll(vm, theta, v.pll_dw, kp_pll, ki_pll, w_b)
     rates.update({"pll_th": dth, "pll_dw": ddw})
-    return Measured(theta, w, vm * np.exp(-1j * theta), rates)
+    rot = np.exp(-1j * theta)
+    return Measured(rot, w, vm * rot, rates)
 
 
 def init_measurement(mode: str, v_net: np.ndarray, v) -> None:

@@ -43,7 +43,6 @@ from .branch import (
     energy_rate,
     error_energy,
     to_local,
-    to_net,
 )
 from .measurement import init_measurement, measure, measurement_mass, measurement_states
 
@@ -89,6 +88,8 @@ class SSSC(ConverterModel):
     def check(self) -> None:
         self.check_common()
 
+    _slot_params = ConverterModel._slot_params + ("vdc_sign",)
+
     def outer_loops(self) -> tuple[OuterLoop, OuterLoop]:
         d, q = super().outer_loops()
         if q.name == "vdc":
@@ -106,22 +107,23 @@ class SSSC(ConverterModel):
         p = self.p
         Vi, Vj = v.vr + 1j * v.vi, v.vrj + 1j * v.vij
         i_net = v.i_r + 1j * v.i_i
-        g = self.gains(p.R, p.X)
+        sl = self.slots(p.R, p.X)
+        g = sl.gains
         m = measure(self.opts["measurement"], Vi, v, g["kp_pll"], g["ki_pll"], self.w_b)
         vmj = v.vmj_r + 1j * v.vmj_i
         m.rates.update({"vmj_r": (Vj - vmj).real, "vmj_i": (Vj - vmj).imag})
-        ej = to_local(vmj, m.theta)
-        i = to_local(i_net, m.theta)
+        ej = vmj * m.rot
+        i = i_net * m.rot
         s_line = ej * np.conj(i)
         signals = {"vdc": v.vdc, "p": s_line.real, "q": s_line.imag}
-        c = self.control(v, m.e - ej, i, v.vdc, m.w, p.R, p.X, signals, g)
+        c = self.control(v, m.e - ej, i, v.vdc, m.w, p.R, p.X, signals, sl)
         return {"Vi": Vi, "Vj": Vj, "i_net": i_net, "i": i, "m": m, "c": c}
 
     def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
         p = self.p
         ev = self._evaluate(v)
         m, c, i_net = ev["m"], ev["c"], ev["i_net"]
-        di = branch_rhs(ev["Vi"] - ev["Vj"], i_net, p.R, p.X, v.vdc * to_net(c.u, m.theta))
+        di = branch_rhs(ev["Vi"] - ev["Vj"], i_net, p.R, p.X, v.vdc * c.u * np.conj(m.rot))
         r = {"i_r": di.real, "i_i": di.imag,
              "vdc": dc_link_rhs(dc_current(c.u, ev["i"]), v.vdc, p.R_dc, p.g_load, v.iext_set),
              "vr": -i_net.real, "vi": -i_net.imag, "vrj": i_net.real, "vij": i_net.imag}

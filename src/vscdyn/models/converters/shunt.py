@@ -41,7 +41,6 @@ from .branch import (
     energy,
     energy_rate,
     error_energy,
-    to_local,
     to_net,
 )
 from .measurement import init_measurement, measure, measurement_mass
@@ -89,12 +88,13 @@ class ShuntVSC(ConverterModel):
         p = self.p
         V = v.vr + 1j * v.vi
         i_net = v.i_r + 1j * v.i_i
-        g = self.gains(p.R, p.X)
+        sl = self.slots(p.R, p.X)
+        g = sl.gains
         m = measure(self.opts["measurement"], V, v, g["kp_pll"], g["ki_pll"], self.w_b)
-        i = to_local(i_net, m.theta)
+        i = i_net * m.rot
         s = m.e * np.conj(i)  # power drawn, as the controller measures it
         signals = {"vdc": v.vdc, "vac": np.abs(m.e), "p": s.real, "q": s.imag}
-        c = self.control(v, m.e, i, v.vdc, m.w, p.R, p.X, signals, g,
+        c = self.control(v, m.e, i, v.vdc, m.w, p.R, p.X, signals, sl,
                          {"d": self.feedforward(v.vdc_set, v.iext_set, np.abs(m.e))})
         return {"V": V, "i_net": i_net, "i": i, "m": m, "c": c}
 
@@ -109,17 +109,21 @@ class ShuntVSC(ConverterModel):
         return p.kff * pdc / np.maximum(E, 1e-3)
 
     def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
+        return self.residual_and_state(v)[0]
+
+    def residual_and_state(self, v: VarView) -> tuple[dict[str, np.ndarray], dict]:
+        """The residual and the intermediate quantities (measurement, control) it used."""
         p = self.p
         ev = self._evaluate(v)
         m, c, i_net = ev["m"], ev["c"], ev["i_net"]
-        di = branch_rhs(ev["V"], i_net, p.R, p.X, v.vdc * to_net(c.u, m.theta))
+        di = branch_rhs(ev["V"], i_net, p.R, p.X, v.vdc * c.u * np.conj(m.rot))
         r = {"i_r": di.real, "i_i": di.imag,
              "vdc": dc_link_rhs(dc_current(c.u, ev["i"]), v.vdc, p.R_dc, p.g_load, v.iext_set),
              "vr": -i_net.real, "vi": -i_net.imag}
         r.update(m.rates)
         r.update(c.rates)
         r.update(self.setpoint_residuals(v))
-        return r
+        return r, ev
 
     # ------------------------------------------------------------ steady state
     @staticmethod
@@ -175,7 +179,8 @@ class ShuntVSC(ConverterModel):
             "i_d": i.real, "i_q": i.imag, "id_ref": c.i_ref.real, "iq_ref": c.i_ref.imag,
             "vdc": v.vdc, "u_d": c.u.real, "u_q": c.u.imag, "u_mag": np.abs(c.u),
             "sat": c.sat.astype(float), "u_ratio": np.abs(c.u_un) / p.u_max,
-            "e": np.abs(m.e), "theta": m.theta, "freq": m.w, "p": s.real, "q": s.imag,
+            "e": np.abs(m.e), "theta": m.theta, "freq": m.w * np.ones_like(v.vdc),
+            "p": s.real, "q": s.imag,
             "w": energy([i_net], [p.X], v.vdc, p.H_dc, self.w_b),
             "dw": energy_rate([V], [i_net], [p.R], v.vdc, p.R_dc, p.g_load, v.iext_set),
             "w_err": error_energy([i], [c.i_ref], [p.X], v.vdc, v.vdc_set, p.H_dc, self.w_b),

@@ -1,0 +1,10 @@
+"""The switched (abc) converter model: the paper's eqs. (2)-(3) with carrier-based PWM, as a
+reference for the averaged model (:mod:`.pwm` documents the per-unit mapping from the legs'
+switching functions to the d-q ``u``; :mod:`.rectifier` simulates the ``vsc_rectifier``
+bench)."""
+
+from .pwm import carrier, modulating, on_fraction, space_vector, switching_vector
+from .rectifier import SwitchedResult, simulate_switched
+
+__all__ = ["SwitchedResult", "carrier", "modulating", "on_fraction", "simulate_switched",
+           "space_vector", "switching_vector"]
