@@ -168,7 +168,8 @@ class UPFC(Model):
               "initial point (set by the UPFC power flow)"),
     )
     output_names = ("i_dsh", "i_qsh", "i_ds", "i_qs", "vdc", "v_inj", "p_line", "q_line",
-                    "p_sh", "q_sh", "w", "dw", "w_err", "sat_vs", "sat_ush", "sat_ish")
+                    "p_sh", "q_sh", "p_dc_sh", "p_dc_s", "w", "dw", "w_err", "sat_vs",
+                    "sat_ush", "sat_ish")
 
     def __init__(self, names: list[str], values: list[dict[str, Any]],
                  attrs: list[dict[str, str]] | None = None, source: str | None = None, *,
@@ -357,6 +358,9 @@ class UPFC(Model):
             "i_dsh": s.ish.real, "i_qsh": s.ish.imag, "i_ds": s.is_.real, "i_qs": s.is_.imag,
             "vdc": s.vdc, "v_inj": np.abs(s.vdc * s.u_s),
             "p_line": s_line.real, "q_line": s_line.imag, "p_sh": s_sh.real, "q_sh": s_sh.imag,
+            # power each converter delivers into the DC link (pu): V_dc Re(u conj(i))
+            "p_dc_sh": s.vdc * (s.u_sh * s.ish.conjugate()).real,
+            "p_dc_s": s.vdc * (s.u_s * s.is_.conjugate()).real,
             "w": w, "dw": dw, "w_err": w_err,
             "sat_vs": s.sat_vs * one, "sat_ush": s.sat_ush * one, "sat_ish": s.sat_ish * one,
         }
