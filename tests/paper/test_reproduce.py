@@ -1,0 +1,71 @@
+"""The reproduction writes its files; metrics and reductions are consistent with the CSVs."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from vscdyn.analysis.metrics import reduction_pct, swing_metrics
+from vscdyn.paper import run_paper
+
+
+@pytest.fixture(scope="module")
+def out(tmp_path_factory):
+    d = tmp_path_factory.mktemp("paper")
+    m = run_paper(d, progress=False, machines="classical", tf=4.0,
+                  scenarios=["no_upfc", "ef", "r0"], check_dt=False, workers=1)
+    return d, m
+
+
+def test_files(out):
+    d, _ = out
+    for f in ("metrics.json", "report.md", "no_upfc.csv", "ef.csv", "r0.csv", "fig5.png",
+              "fig6.png", "fig7.png", "fig8.png", "fig9.png", "fig_upfc_vdc.png",
+              "fig_upfc_injection.png", "fig_upfc_currents.png", "fig_upfc_energy.png"):
+        assert (d / f).stat().st_size > 0, f
+    assert not list(d.glob(".tmp-*"))  # atomic writes leave no temporary files
+
+
+def test_metrics_structure_and_values(out):
+    d, m = out
+    on_disk = json.loads((d / "metrics.json").read_text())
+    assert on_disk["scenarios"].keys() == {"no_upfc", "ef", "r0"}
+    for name in ("no_upfc", "ef"):
+        for g in ("G1", "G2"):
+            row = on_disk["scenarios"][name][g]
+            for key in ("p0_mw", "fault_dip_mw", "first_negative_swing_mw", "settling_time_s",
+                        "damping_ratio", "frequency_hz"):
+                assert key in row
+    assert on_disk["scenarios"]["ef"]["G1"]["p0_mw"] == pytest.approx(130.3, abs=1e-6)
+    assert on_disk["paper"]["first_negative_swing_reduction_pct"] == {"G1": 58.0, "G2": 60.0}
+    # recompute one metric and one reduction from the CSVs (independently of the runner)
+    fns = {}
+    for name in ("no_upfc", "ef"):
+        data = np.genfromtxt(d / f"{name}.csv", delimiter=",", names=True)
+        fns[name] = swing_metrics(data["t"], data["genG1p"], 1.0, 1.15)[
+            "first_negative_swing_mw"]
+        assert on_disk["scenarios"][name]["G1"]["first_negative_swing_mw"] == pytest.approx(
+            fns[name], rel=1e-6)
+    red = on_disk["reductions_pct"]["ef"]["G1"]["first_negative_swing"]
+    assert red == pytest.approx(reduction_pct(fns["no_upfc"], fns["ef"]), rel=1e-6)
+
+
+def test_csv_columns(out):
+    d, _ = out
+    header = (d / "ef.csv").read_text().splitlines()[0].split(",")
+    for col in ("t", "gen.G1.p", "gen.G2.p", "line.L4.p"):
+        assert col in header
+    for q in ("i_dsh", "i_qsh", "i_ds", "i_qs", "vdc", "v_inj", "w", "dw", "w_err"):
+        assert f"upfc.U1.{q}" in header
+    # line L4's power at its bus-9/node-10 end: with the UPFC it is the UPFC's p_line
+    data = np.genfromtxt(d / "ef.csv", delimiter=",", names=True)
+    assert np.allclose(data["lineL4p"], data["upfcU1p_line"], atol=1e-6)
+
+
+def test_report(out):
+    d, _ = out
+    text = (d / "report.md").read_text()
+    assert "| first negative swing of G1 reduced | 58 % |" in text
+    assert "E4" in text and "reproduced?" in text
