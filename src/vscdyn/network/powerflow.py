@@ -328,7 +328,7 @@ def power_flow(case: Case, *, tol: float = 1e-8, max_iter: int = 30, q_limits: b
     limited: dict[int, str] = {}
     back: dict[int, int] = {}
     total_it = 0
-    for _outer in range(2 * int(pv_mask.sum()) + 3):
+    for _outer in range(4 * int(pv_mask.sum()) + 3):
         s_gen = net.s_gen_pq.copy()
         for k, side in limited.items():  # PV buses held at a reactive limit
             s_gen[k] = s_gen[k].real + 1j * (net.qmax[k] if side == "max" else net.qmin[k])
