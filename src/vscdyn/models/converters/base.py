@@ -31,7 +31,7 @@ from ...control.inner import (
     pll_gains,
 )
 from ...control.outer import OuterLoop, check_loop, default_gains, pi_rate, reference
-from ...errors import CaseError
+from ...errors import CaseError, InitializationError
 from ..base import Model, Param
 from .measurement import MEASUREMENTS
 
@@ -337,9 +337,10 @@ class ConverterModel(Model):
         for lp in self.outer_loops():
             ic = comp[lp.axis]
             if np.any(np.abs(ic) > p.i_max):
-                raise self.fail(np.abs(ic) > p.i_max,
-                                f"the operating point needs |i_{lp.axis}| = "
-                                f"{np.max(np.abs(ic)):.4g} > i_max")
+                k = int(np.argmax(np.abs(ic) > p.i_max))
+                raise InitializationError(
+                    f"{self.name} {self.names[k]}: the operating point needs |i_{lp.axis}| = "
+                    f"{abs(ic[k]):.4g} > i_max = {p.i_max[k]:.4g}")
             if lp.name != "vdc":
                 par = setpoint_name(lp.name, lp.axis)
                 val = ic if lp.name == "fixed" else signals[lp.name]
