@@ -185,10 +185,25 @@ def _attempt(integ, sysm, t: float, z: np.ndarray, h: float, ctl: _StepControl):
 
 
 def _step(integ, sysm, t: float, z: np.ndarray, h: float, estimate: bool) -> np.ndarray:
-    """One integrator step with the limiters' status held fixed (see System.freeze_limits)."""
-    sysm.freeze_limits(z, t)
+    """One integrator step with the limiters' status held fixed (see System.freeze_limits).
+
+    A state that goes beyond its limit during the step is held at the limit from the start of
+    the step and the step is redone (System.pin_crossings): otherwise the states it drives
+    would integrate its overshoot (a regulator with a 20 ms lag and a large error overshoots
+    its ceiling by several pu within one step)."""
+    z0 = sysm.freeze_limits(z, t)
     try:
-        return integ.step(sysm, t, z, h, estimate=estimate)
+        if z0 is not z:
+            integ.forget_derivative()
+        z1 = integ.step(sysm, t, z0, h, estimate=estimate)
+        for _ in range(3):
+            zp = sysm.pin_crossings(z0, z1)
+            if zp is None:
+                break
+            z0 = zp
+            integ.forget_derivative()
+            z1 = integ.step(sysm, t, z0, h, estimate=estimate)
+        return z1
     finally:
         sysm.release_limits()
 

@@ -125,11 +125,16 @@ class System:
             R[k] = np.where(stop, 0.0, f)
         return R
 
-    def freeze_limits(self, z: np.ndarray, t: float) -> None:
+    def freeze_limits(self, z: np.ndarray, t: float) -> np.ndarray:
         """Fix which non-windup states are held at a limit, from the point ``z``, until
-        :meth:`release_limits`. The integrator's Newton iteration then solves a smooth system
-        (a status that switched inside the iteration could chatter without converging); a
-        state that crosses its limit during the step is clipped afterwards."""
+        :meth:`release_limits`; return ``z`` with those states set exactly to their limit.
+
+        A state counts as at its limit within ``1e-6 * max(1, |limit|)`` (what a held state
+        drifts inside a step is the Newton tolerance). The integrator's Newton iteration then
+        solves a smooth system (a status that switched inside the iteration could chatter
+        without converging); :meth:`pin_crossings` handles states that reach a limit during
+        the step."""
+        out = z
         for b in self.blocks:
             if not b.nw_rows:
                 continue
@@ -138,8 +143,39 @@ class System:
             R = np.zeros_like(u)
             for name, val in b.model.residual(VarView(u, b.pos), t).items():
                 R[b.pos[name]] = val
-            b.frozen = [((u[k] >= hi) & (R[k] > 0)) | ((u[k] <= lo) & (R[k] < 0))
-                        for k, lo, hi in b.nw_rows]
+            b.frozen = []
+            for k, lo, hi in b.nw_rows:
+                x = u[k]
+                at_hi = (x >= hi - 1e-6 * np.maximum(1.0, np.abs(hi))) & (R[k] > 0)
+                at_lo = (x <= lo + 1e-6 * np.maximum(1.0, np.abs(lo))) & (R[k] < 0)
+                b.frozen.append(at_hi | at_lo)
+                pinned = np.where(at_hi, hi, np.where(at_lo, lo, x))
+                if np.any(pinned != x):
+                    if out is z:
+                        out = z.copy()
+                    out[b.gidx[k]] = pinned
+        return out
+
+    def pin_crossings(self, z0: np.ndarray, z1: np.ndarray) -> np.ndarray | None:
+        """After a step from ``z0`` to ``z1`` with frozen limits: if a free state went beyond
+        its limit, hold it from now on and return ``z0`` with it set to that limit (the step is
+        to be redone, so that the states it drives never see it beyond the limit, as in an
+        iteration that clips the state); None if no state crossed."""
+        out = None
+        for b in self.blocks:
+            if b.frozen is None:
+                continue
+            for j, (k, lo, hi) in enumerate(b.nw_rows):
+                g = b.gidx[k]
+                x = z1[g]
+                up = ~b.frozen[j] & (x > hi + 1e-6 * np.maximum(1.0, np.abs(hi)))
+                down = ~b.frozen[j] & (x < lo - 1e-6 * np.maximum(1.0, np.abs(lo)))
+                if up.any() or down.any():
+                    if out is None:
+                        out = z0.copy()
+                    out[g] = np.where(up, hi, np.where(down, lo, out[g]))
+                    b.frozen[j] = b.frozen[j] | up | down
+        return out
 
     def release_limits(self) -> None:
         """Return to evaluating the limit status at every call (see :meth:`freeze_limits`)."""
