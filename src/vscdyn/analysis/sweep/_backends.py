@@ -1,7 +1,7 @@
 """Execution backends with one interface (submit / wait for any / result / cancel).
 
 * :class:`InlineBackend`: runs points one at a time in the calling process (workers=1).
-* :class:`PoolBackend`: :class:`concurrent.futures.ProcessPoolExecutor` (``spawn``).
+* :class:`PoolBackend`: :class:`concurrent.futures.ProcessPoolExecutor` (forkserver/spawn).
 * :class:`DaskBackend`: a ``distributed.Client`` (given, or connected to an address).
 
 :func:`run_point` is the function shipped to the workers: it times one evaluation and
@@ -121,16 +121,34 @@ class InlineBackend:
         pass
 
 
-def _ignore_sigint() -> None:
-    # Ctrl-C is handled by the parent, which cancels the pool; workers just finish.
+def _init_worker(env: dict[str, str]) -> None:
+    # Ctrl-C is handled by the parent, which cancels the pool and stops the workers.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # a fork-server child inherits the server's environment; give it the parent's
+    os.environ.clear()
+    os.environ.update(env)
 
 
 _THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
+def _mp_context() -> multiprocessing.context.BaseContext:
+    """``forkserver`` where available (POSIX), else ``spawn``; never plain ``fork``.
+
+    The fork server preloads this module (and so numpy/scipy and vscdyn), so workers of
+    every pool after the first start in milliseconds instead of re-importing everything,
+    and forking from a single-threaded server is safe even when this process runs threads
+    (e.g. a Dask client).
+    """
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        ctx = multiprocessing.get_context("forkserver")
+        ctx.set_forkserver_preload([__name__])
+        return ctx
+    return multiprocessing.get_context("spawn")
+
+
 class PoolBackend:
-    """Local worker processes (``spawn`` start method on every platform).
+    """Local worker processes (``forkserver``, or ``spawn`` where there is no fork).
 
     While the pool exists, ``OMP/OPENBLAS/MKL_NUM_THREADS`` default to ``worker_threads``
     in the environment that new workers inherit (variables already set are left alone),
@@ -150,8 +168,9 @@ class PoolBackend:
                     os.environ[var] = str(worker_threads)
         self.pool = ProcessPoolExecutor(
             max_workers=workers,
-            mp_context=multiprocessing.get_context("spawn"),
-            initializer=_ignore_sigint,
+            mp_context=_mp_context(),
+            initializer=_init_worker,
+            initargs=(dict(os.environ),),
         )
 
     def submit(self, fn: Callable[..., Any], *args: Any) -> Future[Any]:

@@ -10,6 +10,7 @@ r"""Demonstration ``evaluate`` functions (importable, so they run on workers and
 from __future__ import annotations
 
 import math
+import time
 from typing import Any
 
 import numpy as np
@@ -80,7 +81,9 @@ def smib_clearing_is_stable(
 def smib_cct_point(point: dict[str, Any]) -> dict[str, float]:
     """CCT of a SMIB: parameters ``smib.pm``, ``smib.H``, ``smib.pmax_fault`` and optional
     ``smib.pmax_pre`` (1.8), ``smib.pmax_post`` (1.5), ``smib.f_n`` (60), ``bisect.tol``
-    (1e-3).  Returns ``cct_s`` (bisection midpoint), ``cct_equal_area_s``, ``n_evals``."""
+    (1e-3).  Returns ``cct_s`` (bisection midpoint), ``cct_equal_area_s``, ``n_evals`` and
+    ``cpu_s`` (CPU time of this evaluation, for throughput benchmarks)."""
+    cpu0 = time.process_time()
     pm, h = float(point["smib.pm"]), float(point["smib.H"])
     pf = float(point.get("smib.pmax_fault", 0.0))
     pre, post = float(point.get("smib.pmax_pre", 1.8)), float(point.get("smib.pmax_post", 1.5))
@@ -89,4 +92,9 @@ def smib_cct_point(point: dict[str, Any]) -> dict[str, float]:
     res = critical_clearing_time(
         lambda tc: smib_clearing_is_stable(tc, pm, pre, pf, post, h, f_n), 0.0, 2.0, tol=tol
     )
-    return {"cct_s": res.midpoint, "cct_equal_area_s": ea.cct_s, "n_evals": float(res.n_evals)}
+    return {
+        "cct_s": res.midpoint,
+        "cct_equal_area_s": ea.cct_s,
+        "n_evals": float(res.n_evals),
+        "cpu_s": time.process_time() - cpu0,
+    }
