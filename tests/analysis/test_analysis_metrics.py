@@ -59,6 +59,23 @@ def test_fault_dip_at_fault_instant_and_interior():
     assert fault_dip(t, p, T_ON, T_OFF) == pytest.approx(300.0, abs=1e-9)
 
 
+def test_duplicate_samples_at_switching_instants():
+    """Simulator output repeats t_on and t_off (value before and after each switching)."""
+    post = lambda tau: -A * np.exp(-SIG * tau) * np.sin(W * tau)  # noqa: E731
+    t, p = record(post, during=lambda tt: P0 - 100.0 - 2000.0 * (tt - T_ON))
+    ref = first_negative_swing(t, p, T_ON, T_OFF)
+    i_on, i_off = np.flatnonzero(t == T_ON)[0], np.flatnonzero(t == T_OFF)[0]
+    # insert the pre-fault value at t_on and the last fault-on value (t -> t_off-) at t_off
+    t2 = np.insert(t, [i_on, i_off], [T_ON, T_OFF])
+    p2 = np.insert(p, [i_on, i_off], [P0, P0 - 100.0 - 2000.0 * (T_OFF - T_ON)])
+    assert p0(t2, p2, T_ON) == P0
+    # deepest fault-on value is the one just before clearing: 100 + 2000 * 0.15 MW
+    assert fault_dip(t2, p2, T_ON, T_OFF) == pytest.approx(400.0, rel=1e-12)
+    assert fault_dip(t, p, T_ON, T_OFF) == pytest.approx(398.0, rel=1e-12)  # 1 ms earlier
+    res = first_negative_swing(t2, p2, T_ON, T_OFF)
+    assert res == ref  # the post-clearing duplicate is the one used
+
+
 def test_first_negative_swing_starts_at_clearing_crossing():
     """d = -A e^{-s tau} sin(w tau): minimum at tan(w tau) = w/s, back at tau = pi/w."""
     t, p = record(lambda tau: -A * np.exp(-SIG * tau) * np.sin(W * tau))

@@ -194,9 +194,15 @@ def test_pool_workers_get_single_threaded_blas(tmp_path, monkeypatch):
     assert "OPENBLAS_NUM_THREADS" not in os.environ  # restored afterwards
 
 
-def test_progress_output(tmp_path, capsys):
-    run_sweep(GRID, None, tmp_path, workers=1, progress=True)
-    assert "sweep" in capsys.readouterr().err
+def test_progress_output(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("tqdm")
+    run_sweep(GRID, None, tmp_path / "a", workers=1, progress=True)
+    assert "10/10" in capsys.readouterr().err  # tqdm bar on stderr
+    monkeypatch.setitem(sys.modules, "tqdm.auto", None)  # as if tqdm were not installed
+    run_sweep(GRID, None, tmp_path / "b", workers=1, progress=True)
+    assert "sweep: 10/10 points, 0 failed" in capsys.readouterr().err
+    run_sweep(GRID, None, tmp_path / "c", workers=1, progress=False)
+    assert capsys.readouterr().err == ""
 
 
 def test_spec_case_and_metric_through_registry(tmp_path):

@@ -119,11 +119,18 @@ def p0(t: ArrayLike, p: ArrayLike, t_on: float, *, n_avg: int = 1) -> float:
 def fault_dip(
     t: ArrayLike, p: ArrayLike, t_on: float, t_off: float, *, p_pre: float | None = None
 ) -> float:
-    """``p0 - min p(t)`` over ``t_on <= t < t_off`` [MW]; ``p_pre`` overrides ``p0``."""
+    """``p0 - min p(t)`` over ``t_on <= t < t_off`` [MW]; ``p_pre`` overrides ``p0``.
+
+    If the record holds two samples at ``t_off`` (before and after clearing), the first
+    one is the last fault-on value and is included.
+    """
     ta, pa = _series(t, p, "fault_dip")
     _check_times(ta, t_on, t_off, "fault_dip")
     ref = p0(ta, pa, t_on) if p_pre is None else float(p_pre)
     on = (ta >= t_on) & (ta < t_off)
+    at_off = np.flatnonzero(ta == t_off)
+    if at_off.size > 1:
+        on[at_off[0]] = True
     if not on.any():
         raise MetricError(
             f"fault_dip: no sample while the fault is on ({t_on:.6g} <= t < {t_off:.6g}); "
