@@ -62,6 +62,13 @@ current the voltage limit keeps from flowing); the inner PI integrators get
 (the frame-free form of MODELS.md's ``e_i (i_dsh + i_ds) - (e_dj i_ds + e_qj i_qs) - ...``).
 ``w_err = 0.5 (x - x*)^T D (x - x*)`` with ``x* = [i_sh*, i_s*, V_dc*]``.
 
+**Outputs** (``upfc.<name>.<q>``): ``i_dsh, i_qsh, i_ds, i_qs`` (pu, in the controller's local
+frame), ``vdc`` (pu), ``v_inj = |V_dc u_s|`` (pu), ``p_line, q_line`` (MW, Mvar into the line at
+node j), ``p_sh, q_sh`` (MW, Mvar drawn by the shunt branch from bus i), ``p_dc_sh, p_dc_s`` (pu,
+power each converter delivers to the DC link), ``w, dw, w_err`` (pu s, pu), and the saturation
+flags ``sat_vs`` (series voltage), ``sat_ush`` (shunt modulation), ``sat_ish`` (shunt current
+reference), 1.0 where the command exceeds the limit.
+
 Initialisation from the UPFC power flow (:mod:`vscdyn.network.upfc_pf`), which sets ``p_ref``,
 ``q_ref``, ``v_ref`` and ``q_sh0``: ``i_s = conj((P_ref + jQ_ref)/V_j)``, the series voltage
 ``V_i - V_j - (R_s + jX_s) i_s``; the shunt current has reactive power ``q_sh0`` and the active
@@ -321,6 +328,9 @@ class UPFC(Model):
         pnames = self._pnames
         P = self._pmat.T.tolist()
         U = u.T.tolist()
+        if self.n == 1:  # Python floats broadcast into the assembly's (1,) rows
+            return self._signals(SimpleNamespace(**dict(zip(names, U[0], strict=True))),
+                                 SimpleNamespace(**dict(zip(pnames, P[0], strict=True))), _PY).f
         keys: list[str] = []
         rows = []
         for k in range(self.n):

@@ -1,0 +1,73 @@
+#!/usr/bin/env python
+"""Time the paper reproduction: all five 20-s scenarios of ``paper3m`` (the target is 20 s wall
+on a 2-core machine, the goal 3 s).
+
+    PYTHONPATH=src python bench/paper_bench.py [--machines classical|detailed]
+        [--dt 0.01] [--workers N] [--profile] [--out DIR]
+
+Prints one JSON object: wall time of the five scenarios run by :func:`vscdyn.paper.run_paper`
+(no dt check, no figures), the CPU time (which load from other processes does not inflate),
+each scenario's own wall time and work counters, the machine's load average, and with
+``--profile`` the functions where one scenario (``ef``) spends its time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import io
+import json
+import os
+import pstats
+import resource
+import sys
+import tempfile
+import time
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--machines", default=None, help="classical or detailed (default: detailed"
+                    " when available)")
+    ap.add_argument("--dt", type=float, default=0.01)
+    ap.add_argument("--workers", type=int, default=None)
+    ap.add_argument("--profile", action="store_true", help="profile one scenario (ef)")
+    ap.add_argument("--out", default=None, help="output folder (default: a temporary one)")
+    args = ap.parse_args(argv)
+
+    from vscdyn.paper import run_paper
+    from vscdyn.paper.reproduce import default_machines, run_scenario
+
+    machines = args.machines or default_machines()
+    out = args.out or tempfile.mkdtemp(prefix="paper_bench_")
+    load0 = os.getloadavg()
+    t0 = time.perf_counter()
+    m = run_paper(out, progress=False, machines=machines, dt=args.dt, check_dt=False,
+                  figures=False, workers=args.workers)
+    wall = time.perf_counter() - t0
+    cpu = (resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime
+           + resource.getrusage(resource.RUSAGE_SELF).ru_utime)
+    report = {
+        "machines": machines, "dt_s": args.dt, "scenarios": list(m["scenarios"]),
+        "wall_s": wall, "cpu_s": cpu, "target_s": 20.0, "goal_s": 3.0,
+        "within_target": wall < 20.0, "loadavg_before": load0, "loadavg_after": os.getloadavg(),
+        "per_scenario": {n: {k: s["stats"].get(k) for k in ("wall_s", "steps", "nfev", "njev",
+                                                             "nlu")}
+                         for n, s in m["scenarios"].items()},
+        "out": out,
+    }
+    if args.profile:
+        prof = cProfile.Profile()
+        prof.enable()
+        run_scenario("ef", machines, dt=args.dt)
+        prof.disable()
+        buf = io.StringIO()
+        pstats.Stats(prof, stream=buf).sort_stats("tottime").print_stats(15)
+        report["profile_ef"] = buf.getvalue().splitlines()[:40]
+    json.dump(report, sys.stdout, indent=2)
+    print()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
