@@ -133,6 +133,19 @@ def test_dask_local_cluster_identical(tmp_path):
     assert {r["worker"] for r in res.rows} <= workers  # ran on the cluster's workers
 
 
+def test_unreachable_scheduler_is_a_clear_error(tmp_path):
+    dask = pytest.importorskip("dask")
+    pytest.importorskip("distributed")
+    with dask.config.set({"distributed.comm.timeouts.connect": "1s"}):
+        with pytest.raises(SweepError, match="cannot connect to the Dask scheduler"):
+            run_sweep(GRID, None, tmp_path, scheduler="tcp://127.0.0.1:9", progress=False)
+    # nothing was computed, and the results file is consistent (header only or absent)
+    assert (
+        not (tmp_path / "results.csv").exists()
+        or len((tmp_path / "results.csv").read_text().splitlines()) == 1
+    )
+
+
 def test_interrupt_and_resume_in_process(tmp_path, log, monkeypatch):
     spec = load_spec(GRID)
     full = run_sweep(spec, None, tmp_path / "full", workers=1, progress=False)

@@ -22,7 +22,7 @@ from collections.abc import Callable, Iterable, Mapping
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from typing import Any
 
-from ..errors import optional_import
+from ..errors import SweepError, optional_import
 from ._io import STATUS_FAILED, STATUS_OK
 
 __all__ = ["run_point", "InlineBackend", "PoolBackend", "DaskBackend"]
@@ -215,7 +215,14 @@ class DaskBackend:
         if isinstance(scheduler, self.distributed.Client):
             self.client, self.own = scheduler, False
         else:
-            self.client, self.own = self.distributed.Client(scheduler), True
+            try:
+                self.client, self.own = self.distributed.Client(scheduler), True
+            except Exception as exc:  # noqa: BLE001 - OSError, TimeoutError, ValueError...
+                raise SweepError(
+                    f"cannot connect to the Dask scheduler {scheduler!r} "
+                    f"({type(exc).__name__}: {exc}); start it (dask scheduler / dask worker) "
+                    "or pass a distributed.Client."
+                ) from exc
         nthreads = self.client.nthreads()
         self.slots = max(1, sum(nthreads.values())) if nthreads else 1
         self.name = f"dask {self.client.scheduler.address}"
