@@ -54,3 +54,15 @@ def test_unknown_variant():
 
     with pytest.raises(CaseError, match="machines must be one of"):
         paper3m_case("quantum")
+
+
+def test_builtin_toml_matches_the_builder():
+    """case/builtin/paper3m.toml is generated from vscdyn.paper.case; they must not drift."""
+    from vscdyn.case.loader import load_case
+
+    a, b = load_case("paper3m"), network()
+    assert a.description == b.description
+    for field in ("buses", "loads", "generators", "branches"):
+        assert getattr(a, field) == getattr(b, field), field
+    assert [(r.model, r.target, r.params) for r in a.dynamics] == \
+        [(r.model, r.target, r.params) for r in b.dynamics]

@@ -72,7 +72,7 @@ Assumptions:
 5. G1 (hydro) at bus 3, PV 130.3 MW at 1.025 pu: Anderson & Fouad unit 1, 247.5 MVA (xd 0.361,
    x'd 0.1505, xq 0.240, xl 0.083, T'do 8.96 s, H 9.55 s).
 6. Classical variant: GENCLS behind x'd, D = 0. Detailed variant: GENROU (G2) and GENSAL (G1)
-   with assumed subtransient data (x''d = 0.8 x'd limited by x'q; T''do 0.03 s, T''qo 0.05 s),
+   with assumed subtransient data (x''d = x''q = 0.8 x'd; T''do 0.03 s, T''qo 0.05 s),
    no saturation, D = 0; IEEEX1 exciters (KA 20, TA 0.2 s, KE 1.0, TE 0.314 s, KF 0.063,
    TF 0.35 s, limits +-5 pu, no saturation); TGOV1 at G2 (R 0.05, T1 0.5 s, T2 2.1 s, T3 7.0 s,
    Dt 0) and HYGOV at G1 (R 0.05, r 0.3, Tr 5 s, Tf 0.05 s, Tg 0.5 s, Tw 1.0 s, At 1.2,
@@ -85,7 +85,11 @@ Assumptions:
    P_ref, Q_ref = L4's flow at bus 9 towards bus 6 and V_ref = |V_9| in the case without
    the UPFC, so that the pre-fault operating point is that of the uncontrolled system (bus 9
    also supplies the UPFC's ~1.5 MW of losses, taken by the infinite bus).
-8. Fault: three-phase to ground at bus 5 through j1e-4 pu, 1.00 s to 1.15 s.
+8. UPFC control: outer-loop gains of MODELS.md section 6 (line P and Q: Kp 0.5, Ki 20 /s;
+   V_dc: Kp 1.0, Ki 20 /s; |V_9|: Kp 0, Ki 100 /s), back-calculation anti-windup gain 50 /s,
+   series current reference limit 2 pu (not in the paper), limiters with a smooth knee from
+   90 % of the limit, measurement filter T_m = 2 ms; PI current control at 1/(5 ms).
+9. Fault: three-phase to ground at bus 5 through j1e-4 pu, 1.00 s to 1.15 s.
 """
 
 
