@@ -312,14 +312,15 @@ class ConverterModel(Model):
     def setpoint_residuals(self, v) -> dict[str, np.ndarray]:
         """``0 = param - var`` for the setpoint variables."""
         p = self.p
-        out = {"vdc_set": p.vdc_ref - v.vdc_set, "iext_set": p.i_ext - v.iext_set}
-        from ...control.outer import setpoint_name
+        pairs = self.__dict__.get("_sp_pairs")
+        if pairs is None:
+            from ...control.outer import setpoint_name
 
-        for ax in ("d", "q"):
-            loop = self.opts[f"{ax}_loop"]
-            if loop != "vdc":
-                out[f"sp_{ax}"] = getattr(p, setpoint_name(loop, ax)) - v[f"sp_{ax}"]
-        return out
+            pairs = [("vdc_set", "vdc_ref"), ("iext_set", "i_ext")]
+            pairs += [(f"sp_{ax}", setpoint_name(self.opts[f"{ax}_loop"], ax))
+                      for ax in ("d", "q") if self.opts[f"{ax}_loop"] != "vdc"]
+            self.__dict__["_sp_pairs"] = pairs
+        return {var: getattr(p, par) - v[var] for var, par in pairs}
 
     def init_control(self, v, e: np.ndarray, i: np.ndarray, vdc: np.ndarray,
                      R: np.ndarray, X: np.ndarray, signals: dict[str, np.ndarray],

@@ -47,6 +47,7 @@ class Measured:
     w: np.ndarray | float
     e: np.ndarray  # complex, local frame
     rates: dict[str, np.ndarray]  # right-hand sides of the measurement states
+    E: np.ndarray  # |e|, the measured voltage magnitude
 
     @property
     def theta(self) -> np.ndarray:
@@ -60,12 +61,13 @@ def measure(mode: str, v_net: np.ndarray, v, kp_pll, ki_pll, w_b: float) -> Meas
     rates = {"vm_r": dv.real, "vm_i": dv.imag}
     if mode == "lag":
         mag = np.abs(vm)
-        return Measured(np.conj(vm) / np.maximum(mag, 1e-300), 1.0, mag + 0j, rates)
+        return Measured(np.conj(vm) / np.maximum(mag, 1e-300), 1.0, mag + 0j, rates, mag)
     theta = v.pll_th
     w, dth, ddw = srf_pll(vm, theta, v.pll_dw, kp_pll, ki_pll, w_b)
     rates.update({"pll_th": dth, "pll_dw": ddw})
     rot = np.exp(-1j * theta)
-    return Measured(rot, w, vm * rot, rates)
+    e = vm * rot
+    return Measured(rot, w, e, rates, np.abs(e))
 
 
 def init_measurement(mode: str, v_net: np.ndarray, v) -> None:

@@ -92,11 +92,21 @@ class ShuntVSC(ConverterModel):
         g = sl.gains
         m = measure(self.opts["measurement"], V, v, g["kp_pll"], g["ki_pll"], self.w_b)
         i = i_net * m.rot
-        s = m.e * np.conj(i)  # power drawn, as the controller measures it
-        signals = {"vdc": v.vdc, "vac": np.abs(m.e), "p": s.real, "q": s.imag}
-        c = self.control(v, m.e, i, v.vdc, m.w, p.R, p.X, signals, sl,
-                         {"d": self.feedforward(v.vdc_set, v.iext_set, np.abs(m.e))})
+        signals = {"vdc": v.vdc, "vac": m.E}
+        if self.uses_power:
+            s = m.e * np.conj(i)  # power drawn, as the controller measures it
+            signals.update(p=s.real, q=s.imag)
+        ff = {"d": self.feedforward(v.vdc_set, v.iext_set, m.E)} if self.uses_ff else None
+        c = self.control(v, m.e, i, v.vdc, m.w, p.R, p.X, signals, sl, ff)
         return {"V": V, "i_net": i_net, "i": i, "m": m, "c": c}
+
+    @property
+    def uses_power(self) -> bool:
+        return bool({self.opts["d_loop"], self.opts["q_loop"]} & {"p", "q"})
+
+    @property
+    def uses_ff(self) -> bool:
+        return self.opts["d_loop"] == "vdc" and bool(np.any(self.p.kff != 0))
 
     def feedforward(self, vdc_set, i_ext, E):
         """``kff * P_dc / E``: the d current that supplies the DC side's steady demand
@@ -179,7 +189,7 @@ class ShuntVSC(ConverterModel):
             "i_d": i.real, "i_q": i.imag, "id_ref": c.i_ref.real, "iq_ref": c.i_ref.imag,
             "vdc": v.vdc, "u_d": c.u.real, "u_q": c.u.imag, "u_mag": np.abs(c.u),
             "sat": c.sat.astype(float), "u_ratio": np.abs(c.u_un) / p.u_max,
-            "e": np.abs(m.e), "theta": m.theta, "freq": m.w * np.ones_like(v.vdc),
+            "e": m.E * np.ones_like(v.vdc), "theta": m.theta, "freq": m.w * np.ones_like(v.vdc),
             "p": s.real, "q": s.imag,
             "w": energy([i_net], [p.X], v.vdc, p.H_dc, self.w_b),
             "dw": energy_rate([V], [i_net], [p.R], v.vdc, p.R_dc, p.g_load, v.iext_set),
