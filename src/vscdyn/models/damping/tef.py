@@ -53,8 +53,20 @@ The filter lag ``T_w`` and the feedback of ``p_aux`` on ``theta_ij`` itself (rai
 advances ``theta_j``) limit the useful gain: the electromechanical damping rises with ``K_p``
 up to an optimum.
 
-Attributes (strings) of an instance: ``bus`` (i), ``node`` (j), ``target`` (the device whose
-``p_aux``/``q_aux`` it drives, as an address prefix such as ``"upfc.U1"``).
+**The angle's far end** (attribute ``far``, default ``node``): ``theta_j`` may be replaced by
+the angle of the far end ``k`` of the line that leaves ``j``. Node ``j``'s angle moves with
+``P_L`` itself (``theta_j - theta_k = f(P_L)``), so ``w_ij = w_ik - f' dP_L/dt`` contains the
+controller's own output, which lags it and caps the useful gain. Since
+``-dP_L (w_ik - f' dP_L/dt) = -dP_L w_ik + d/dt(f' dP_L^2/2)``, the energy
+``W~ = W - f' dP_L^2 / 2`` (the line's share counted at the device) obeys
+``dW~/dt = -dP_L w_ik``, and ``dP_L = K_p w_ik`` makes it ``-K_p w_ik^2``. The far-end voltage
+is what the device computes from its own measurements (``V_j``, the line current) and the
+line's impedance; in the phasor model that estimate is the far-end bus voltage exactly, which
+the model reads.
+
+Attributes (strings) of an instance: ``bus`` (i), ``node`` (j), ``far`` (k, optional),
+``target`` (the device whose ``p_aux``/``q_aux`` it drives, as an address prefix such as
+``"upfc.U1"``).
 """
 
 from __future__ import annotations
@@ -75,10 +87,11 @@ class TEF(Model):
     family = "damping"
     init_order = 90
     states = ("x_th", "x_lv")
-    links = ("vr", "vi", "vrj", "vij", "p_aux", "q_aux")
+    links = ("vr", "vi", "vrj", "vij", "vrk", "vik", "p_aux", "q_aux")
     link_addresses: ClassVar[dict[str, str]] = {
         "vr": "bus.{bus}.vr", "vi": "bus.{bus}.vi", "vrj": "bus.{node}.vr",
-        "vij": "bus.{node}.vi", "p_aux": "{target}.p_aux", "q_aux": "{target}.q_aux"}
+        "vij": "bus.{node}.vi", "vrk": "bus.{far}.vr", "vik": "bus.{far}.vi",
+        "p_aux": "{target}.p_aux", "q_aux": "{target}.q_aux"}
     params = (
         Param("K_p", 0.5, unit="pu/(rad/s)", description="gain from w_ij to the line active "
               "power reference", nonnegative=True),
@@ -95,11 +108,18 @@ class TEF(Model):
     )
     output_names = ("w_ij", "nu_j", "p_out", "q_out", "dw_pred")
 
+    def __init__(self, names: list[str], values: list[dict], attrs: list[dict] | None = None,
+                 source: str | None = None):
+        attrs = [dict(a) for a in (attrs or [{} for _ in names])]
+        for a in attrs:
+            a.setdefault("far", a.get("node", ""))
+        super().__init__(names, values, attrs, source)
+
     def _signals(self, v: VarView):
         p = self.p
         Vi = v.vr + 1j * v.vi
         Vj = v.vrj + 1j * v.vij
-        th = np.angle(Vi * np.conj(Vj))
+        th = np.angle(Vi * np.conj(v.vrk + 1j * v.vik))
         lv = np.log(np.maximum(np.abs(Vj), 1e-6))
         w_ij = (th - v.x_th) / p.T_w
         nu_j = (lv - v.x_lv) / p.T_v
@@ -117,7 +137,7 @@ class TEF(Model):
     def init(self, v: VarView, ctx: InitContext) -> None:
         Vi = v.vr + 1j * v.vi
         Vj = v.vrj + 1j * v.vij
-        v.x_th = np.angle(Vi * np.conj(Vj))
+        v.x_th = np.angle(Vi * np.conj(v.vrk + 1j * v.vik))
         v.x_lv = np.log(np.abs(Vj))
 
     def outputs(self, v: VarView) -> dict[str, np.ndarray]:
