@@ -14,7 +14,7 @@ from vscdyn.paper import run_paper
 @pytest.fixture(scope="module")
 def out(tmp_path_factory):
     d = tmp_path_factory.mktemp("paper")
-    m = run_paper(d, progress=False, machines="classical", tf=4.0,
+    m = run_paper(d, progress=False, machines="classical", tf=3.0,
                   scenarios=["no_upfc", "ef", "r0"], check_dt=False, workers=1)
     return d, m
 

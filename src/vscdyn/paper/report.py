@@ -15,6 +15,11 @@ def _f(x: Any, fmt: str = "{:.1f}") -> str:
     return "n/a" if x is None else fmt.format(x)
 
 
+def _ts(x: Any) -> str:
+    """A settling time; None stands for infinity (the record never settles in its band)."""
+    return "not settled" if x is None else f"{x:.2f} s"
+
+
 def _claim_rows(m: dict[str, Any]) -> list[str]:
     red = m.get("reductions_pct", {})
     paper = m["paper"]["first_negative_swing_reduction_pct"]
@@ -29,20 +34,31 @@ def _claim_rows(m: dict[str, Any]) -> list[str]:
                     f"{_f(b)} % | {verdict} |")
     sc = m["scenarios"]
     for g in GENERATORS:
-        base = sc["no_upfc"][g].get("settling_time_s")
-        vals = [sc.get(n, {}).get(g, {}).get("settling_time_s") for n in ("ef", "ef_base")]
-        ok = [v is not None and base is not None and v < base for v in vals]
+        b = sc["no_upfc"][g]
+        cells, ok = [], []
+        for n in ("ef", "ef_base"):
+            x = sc.get(n, {}).get(g, {})
+            t, tb = x.get("settling_time_s"), b.get("settling_time_s")
+            z, zb = x.get("damping_ratio"), b.get("damping_ratio")
+            cells.append(f"{_ts(t)} vs {_ts(tb)}; damping ratio {_f(z, '{:.4f}')} vs "
+                         f"{_f(zb, '{:.4f}')}")
+            # settling times decide when both settle; otherwise the damping ratios (MP)
+            if t is not None and tb is not None:
+                ok.append(t < tb)
+            else:
+                ok.append(t is not None or (z is not None and zb is not None and z > zb))
         verdict = "yes" if all(ok) else ("partly (one reading)" if any(ok) else "**no**")
         rows.append(f"| {g} damped sooner (2 % settling time) | shorter than without UPFC | "
-                    f"{_f(vals[0])} s vs {_f(base)} s | {_f(vals[1])} s vs {_f(base)} s | "
-                    f"{verdict} |")
+                    f"{cells[0]} | {cells[1]} | {verdict} |")
     for g in GENERATORS:
         r_ef = red.get("ef", {}).get(g, {}).get("first_negative_swing")
         r_0 = red.get("r0", {}).get(g, {}).get("first_negative_swing")
         ok = r_ef is not None and r_0 is not None and r_0 < r_ef
+        verdict = "yes" if ok else "**no**"
+        if ok and r_ef is not None and r_ef <= 0:
+            verdict = "**no**: formally smaller, but both are worsenings"
         rows.append(f"| {g}: improvement smaller with r = 0 (figs. 8-9) | yes | "
-                    f"`r0` {_f(r_0)} % vs `ef` {_f(r_ef)} % | - | "
-                    f"{'yes' if ok else '**no**'} |")
+                    f"`r0` {_f(r_0)} % vs `ef` {_f(r_ef)} % | - | {verdict} |")
     return rows
 
 
@@ -59,7 +75,8 @@ def _metric_rows(m: dict[str, Any]) -> list[str]:
                 continue
             rows.append(
                 f"| {n} | {g} | {_f(x['p0_mw'])} | {_f(x['fault_dip_mw'])} | "
-                f"{_f(x['first_negative_swing_mw'])} | {_f(x['settling_time_s'], '{:.2f}')} | "
+                f"{_f(x['first_negative_swing_mw'])} | "
+                f"{_ts(x['settling_time_s'])} | "
                 f"{_f(x['damping_ratio'], '{:.4f}')} | {_f(x['frequency_hz'], '{:.3f}')} | "
                 f"{_f(eig.get('damping_ratio'), '{:.4f}')} | {s['status']} |")
     return rows
@@ -81,9 +98,39 @@ def _why(m: dict[str, Any]) -> list[str]:
             f"{_f(z['G2'], '{:.4f}')}; the series converter is at its injection limit for "
             f"{_f(u.get('series_limit_time_s'), '{:.2f}')} s of the 20 s, DC voltage "
             f"{_f(u.get('vdc_min'), '{:.3f}')}..{_f(u.get('vdc_max'), '{:.3f}')} pu"
-            + (f"; unstable modes: {len(eig[n]['unstable'])}" if eig[n].get("unstable") else "")
+            + _unstable(eig[n].get("unstable", []))
             + ".")
     return lines
+
+
+def _dt_rows(dtc: dict[str, Any]) -> list[str]:
+    if not dtc:
+        return ["not run"]
+    rows = [f"`{dtc['scenario']}` re-run at dt = {dtc['dt_half_s'] * 1e3:.1f} ms instead of "
+            f"{dtc['dt_s'] * 1e3:.1f} ms; absolute differences:", "",
+            "| quantity | G1 | G2 |", "| --- | --- | --- |"]
+    for k in dtc.get("G1", {}):
+        if k in ("p0_mw", "p_swing_range_mw"):
+            continue
+        rows.append(f"| {k} | {_f(dtc['G1'].get(k), '{:.3g}')} | "
+                    f"{_f(dtc['G2'].get(k), '{:.3g}')} |")
+    rows.append(f"| (scale: range of P(t), MW) | {_f(dtc['G1'].get('p_swing_range_mw'))} | "
+                f"{_f(dtc['G2'].get('p_swing_range_mw'))} |")
+    rows += ["", "The fault dip is the minimum of a millisecond transient at fault inception, "
+             "resolved only to the sample grid: it is the one metric that depends on the step "
+             "beyond the integration error. n/a: the metric is infinite at both steps (never "
+             "settled)."]
+    return rows
+
+
+def _unstable(modes: list[dict[str, Any]]) -> str:
+    up = [m for m in modes if m["imag"] >= 0]
+    if not up:
+        return "; the linearised system is stable"
+    return "; unstable: " + ", ".join(
+        f"{m['real']:+.3f} {'+-' if m['imag'] > 0 else ''}"
+        f"{'j' + format(m['imag'], '.3f') if m['imag'] > 0 else ''} /s ({m['top'][0]})"
+        for m in up)
 
 
 def write_report(out_dir: str, m: dict[str, Any]) -> str:
@@ -134,10 +181,7 @@ def write_report(out_dir: str, m: dict[str, Any]) -> str:
         "",
         "## Time-step check",
         "",
-        (f"`{dtc.get('scenario')}` re-run at dt = {dtc.get('dt_half_s', 0) * 1e3:.1f} ms: "
-         "absolute differences of the metrics (and of P(t) between 2 s and 10 s): " + "; ".join(
-             f"{g}: " + ", ".join(f"{k} {_f(v, '{:.3g}')}" for k, v in dtc.get(g, {}).items())
-             for g in GENERATORS)) if dtc else "not run",
+        *_dt_rows(dtc),
         "",
         "## Scenarios",
         "",
