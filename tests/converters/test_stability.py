@@ -8,7 +8,9 @@ modes: those whose participation lies mostly in the STATCOM's states). It reprod
 ``T_m = 0`` and ``r = 0`` a converter mode near ``+2.1 +- j477`` /s (about 76 Hz) is unstable;
 ``r = 0.35 R`` (branch) makes it barely stable (``-1.4 +- j477``); with ``T_m = 2 ms`` it is gone.
 The rectifier at an infinite bus has no such loop (its bus voltage does not depend on its
-current), and there ``T_m`` changes nothing.
+current), and there ``T_m`` changes nothing. With the SRF-PLL giving the frame (only the
+magnitude lagged by ``T_m``) the picture is the same (``+2.3 +- j481`` /s at ``T_m = 0``): the
+loop closes through the law's voltage feed-forward ``e``, not through the frame angle.
 """
 
 from __future__ import annotations
@@ -32,16 +34,18 @@ def _converter_modes(bench):
     return np.array(out)
 
 
-def test_ideal_measurement_destabilises_r0():
-    lam = _converter_modes(statcom_smib(r1=0.0, r2=0.0, T_m=0.0))
+@pytest.mark.parametrize("measurement", ["lag", "pll"])
+def test_ideal_measurement_destabilises_r0(measurement):
+    lam = _converter_modes(statcom_smib(r1=0.0, r2=0.0, T_m=0.0, measurement=measurement))
     unstable = lam[lam.real > 0]
     assert len(unstable) == 2  # one complex pair
     assert np.all(np.abs(unstable.imag) > 300)  # a fast current-loop mode, not the swing
 
 
 @pytest.mark.parametrize("r", [dict(r1=0.0, r2=0.0), dict(r1=0.35, r2=0.35),
-                               dict(r1=0.35, r2=0.35, r_basis="base")],
-                         ids=["r0", "branch", "base"])
+                               dict(r1=0.35, r2=0.35, r_basis="base"),
+                               dict(r1=0.0, r2=0.0, measurement="pll")],
+                         ids=["r0", "branch", "base", "r0_pll"])
 def test_filtered_measurement_is_stable(r):
     lam = _converter_modes(statcom_smib(T_m=0.002, **r))
     assert len(lam) >= 3
