@@ -67,3 +67,28 @@ def test_rhs_is_the_matrix_form_and_skew_terms_vanish():
         np.testing.assert_allclose(np.diag(mats["D"]), sysm.M[idx], rtol=1e-15)
         checked += 1
     assert checked > 20
+
+
+@pytest.mark.parametrize("device", ["statcom", "sssc"])
+def test_energy_identity_statcom_and_series_branch(device):
+    """The same identity for the STATCOM (its bus swings: the local frame moves) and for the
+    SSSC, whose branch sees ``V_i - V_j`` (``dw = Re((V_i - V_j) conj(i)) - R|i|^2 - ...``):
+    after an infinite-bus sag (STATCOM) or a power-reference step (SSSC)."""
+    from vscdyn.benches import sssc_smib, statcom_smib
+    from vscdyn.sim import SetpointStep
+
+    make, ev = ((statcom_smib, SetpointStep("gen.INF.v0", 0.02, value=0.9)) if device == "statcom"
+                else (sssc_smib, SetpointStep("sssc.C1.p_ref", 0.02, delta=0.05)))
+    errs = []
+    for dt in (5e-4, 2.5e-4):
+        b = make(r1=0.0, r2=0.0)
+        res = simulate(b.build(), 0.06, [ev], dt=dt)
+        t, w, dw = res.t, res[b.device + ".w"], res[b.device + ".dw"]
+        h = np.diff(t)
+        ok = h > 0
+        errs.append(np.max(np.abs(np.diff(w)[ok] / h[ok] - 0.5 * (dw[1:] + dw[:-1])[ok])))
+        scale = np.max(np.abs(dw))
+    # r = 0 leaves the ~477 rad/s current mode lightly damped, so these steps resolve it only
+    # coarsely: the convergence order (measured 3.0-3.7 per halving) is the proof here
+    assert errs[1] < errs[0] / 2.5
+    assert errs[1] < 0.03 * scale
