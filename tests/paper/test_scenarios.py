@@ -55,3 +55,21 @@ def test_equilibrium_without_disturbance(built):
 def test_unknown_scenario():
     with pytest.raises(CaseError, match="unknown scenario"):
         get("nope")
+
+
+@pytest.mark.parametrize("name", ["no_upfc", "ef"])
+def test_first_swing_stable(name):
+    """The bus-5 fault is first-swing stable with and without the UPFC; without it G2's first
+    swing peaks near the 76 deg of PAPER_CASE.md's classical check (against the infinite bus)."""
+    from vscdyn.paper.scenarios import fault
+
+    res = simulate(build_scenario(name, "classical"), 2.5, [fault()], dt=0.01,
+                   integrator="trbdf2_fn")
+    assert res.status == "completed"
+    t, d = res.t, np.degrees(res["gen.G2.delta"])
+    first = (t > 1.0) & (t < 2.0)
+    peak = d[first].max()
+    assert peak < 90.0
+    assert d[-1] < peak - 20.0  # it swings back
+    if name == "no_upfc":
+        assert peak == pytest.approx(76.0, abs=2.0)
