@@ -23,6 +23,8 @@ algebraic), which destabilises the converter for ``r = 0`` (a test shows it).
 :func:`~vscdyn.control.blocks.pi_aw`, with limits on complex magnitudes)::
 
     P_L + j Q_L = e_j conj(i_s')                        (power into the line at node j)
+    P_ref, Q_ref here include the auxiliary inputs p_aux, q_aux (algebraic variables, 0 unless
+    a damping controller adds to their equations ``0 = -p_aux + ...``)
     i_ds*  =  Kp_p (P_ref - P_L) + xi_p
     i_qs*  = -(Kp_q (Q_ref - Q_L) + xi_q)               (Q_L falls as i_qs rises)
     i_dsh* =  Kp_dc (V_dc* - V_dc) + xi_dc - ff P_s/E_i (P_s: series converter's DC power)
@@ -120,6 +122,9 @@ class UPFC(Model):
         "xi_p", "xi_q", "xi_dc", "xi_v",  # outer PI integrators (line P, line Q, V_dc, |V_i|)
         *PI_STATES,  # inner PI integrators (controller "pi"; otherwise algebraic, = 0)
     )
+    #: auxiliary inputs added to P_ref, Q_ref: ``0 = -p_aux + sum of contributions`` (damping
+    #: controllers, vscdyn.models.damping, add their outputs to these equations)
+    algebs = ("p_aux", "q_aux")
     links = ("vr", "vi", "vrj", "vij")
     link_addresses: ClassVar[dict[str, str]] = {
         "vr": "bus.{bus}.vr", "vi": "bus.{bus}.vi",
@@ -263,8 +268,8 @@ class UPFC(Model):
         s.vdc = vdc = v.vdc
         # --- outer loops (Fig. 3)
         s_line = ej * is_.conjugate()
-        err_p = p.p_ref - s_line.real
-        err_q = p.q_ref - s_line.imag
+        err_p = p.p_ref + v.p_aux - s_line.real
+        err_q = p.q_ref + v.q_aux - s_line.imag
         is_ref_un = (p.kp_p * err_p + v.xi_p) - 1j * (p.kp_q * err_q + v.xi_q)
         s.is_ref, s.sat_is = _limit(is_ref_un, p.is_max, 1.0, ops)
         err_dc = p.vdc_ref - vdc
@@ -315,6 +320,7 @@ class UPFC(Model):
             "vmir": v.vr - v.vmir, "vmii": v.vi - v.vmii,
             "vmjr": v.vrj - v.vmjr, "vmji": v.vij - v.vmji,
             "vr": inj_i.real, "vi": inj_i.imag, "vrj": s.is_n.real, "vij": s.is_n.imag,
+            "p_aux": -v.p_aux, "q_aux": -v.q_aux,
             **s.dxi,
         }
         return s
@@ -409,6 +415,8 @@ class UPFC(Model):
         v.ishr, v.ishi = ish_n.real, ish_n.imag
         v.isr, v.isi = is_n.real, is_n.imag
         v.vdc = vdc
+        v.p_aux = np.zeros(self.n)
+        v.q_aux = np.zeros(self.n)
         v.vmir, v.vmii, v.vmjr, v.vmji = Vi.real, Vi.imag, Vj.real, Vj.imag
         ish, is_ = ish_n * rot, is_n * rot
         v.xi_p = is_.real
