@@ -10,20 +10,10 @@ voltages, case order), ``p_mw`` and ``q_mvar`` (generator powers by name).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from types import SimpleNamespace
 from typing import Any
 
-import numpy as np
-
 from ..case.data import Case
-
-
-def pf_object(V: np.ndarray, s_gen: dict[str, complex], base_mva: float) -> SimpleNamespace:
-    """A power-flow result as :func:`vscdyn.sim.build.build` reads it (``s_gen`` in pu)."""
-    return SimpleNamespace(V=np.asarray(V, dtype=complex),
-                           p_mw={k: s.real * base_mva for k, s in s_gen.items()},
-                           q_mvar={k: s.imag * base_mva for k, s in s_gen.items()},
-                           converged=True)
+from ..models.converters.steady import pf_object  # noqa: F401  (re-exported)
 
 
 @dataclass

@@ -7,7 +7,8 @@ Devices are listed in ``case.devices`` as dicts with a ``model`` key, e.g.::
      "r_basis": "base", "X": 0.15, "q0": -0.3}
 
 :func:`device_models` turns them into model objects; :func:`vscdyn.sim.build.make_models` calls
-it. A device model class is any registered model of family ``"converter"``; it may define a
+it, and :func:`device_power_flow` solves the power flow with the shunt converters' draws.
+A device model class is any registered model of family ``"converter"``; it may define a
 classmethod ``from_devices(case, records) -> list[Model]`` (the converters here group their
 instances by options, see :mod:`.base`), otherwise ``cls(names, params, attrs)`` is used with
 ``bus``, ``to`` and ``from`` taken as the link attributes.
@@ -31,6 +32,7 @@ from . import series, shunt  # noqa: F401  (register the models)
 from .base import ConverterModel
 from .series import SSSC
 from .shunt import STATCOM, ShuntVSC
+from .steady import device_power_flow
 
 if importlib.util.find_spec(f"{__name__}.upfc") is not None:  # built by its own engineer
     importlib.import_module(f"{__name__}.upfc")
@@ -67,4 +69,5 @@ def device_models(case: Any) -> list[Model]:
     return models
 
 
-__all__ = ["SSSC", "STATCOM", "ConverterModel", "ShuntVSC", "device_models"]
+__all__ = ["SSSC", "STATCOM", "ConverterModel", "ShuntVSC", "device_models",
+           "device_power_flow"]
