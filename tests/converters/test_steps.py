@@ -16,7 +16,7 @@ import scipy.sparse.linalg as spla
 
 from vscdyn.analysis.eig import state_matrix
 from vscdyn.benches import sssc_smib, statcom_smib, vsc_rectifier
-from vscdyn.sim import simulate
+from vscdyn.sim import SetpointStep, simulate
 from vscdyn.sim.results import Results
 
 # bench, scenario, device options, regulated series, new reference, tf
@@ -30,7 +30,20 @@ CASES = {
     "statcom_v_pi": (statcom_smib, "v_ref_step", dict(controller="pi"), "bus.2.v", 1.02, 0.4),
     "sssc_p_ef": (sssc_smib, "p_ref_step", dict(r1=0.35, r2=0.35, r_basis="base"),
                   "sssc.C1.p_line", 50.0, 0.4),
+    # the P and Q loops of a shunt VSC (its DC side a resistive load, so V_dc settles by
+    # itself): targets relative to the initial value, "+10" MW and "+20" Mvar
+    "rect_p_ef": ("pq", "p_step", dict(r1=0.35, r2=0.35, r_basis="base"), "vsc.R1.p", "+10",
+                  0.4),
+    "rect_q_pi": ("pq", "q_step", dict(controller="pi"), "vsc.R1.q", "+20", 0.3),
 }
+PQ_EVENTS = {"p_step": [SetpointStep("vsc.R1.p_ref", 0.05, delta=0.1)],
+             "q_step": [SetpointStep("vsc.R1.q_ref", 0.05, delta=0.2)]}
+
+
+def _pq_bench(**opts):
+    b = vsc_rectifier(d_loop="p", q_loop="q", i_ext=0.0, g_load=0.4, **opts)
+    b.events.update(PQ_EVENTS)
+    return b
 
 
 def _apply_steps(sysm, events):
@@ -57,13 +70,15 @@ def _equilibrium(sysm, z, tol=1e-11):
 @pytest.mark.parametrize("name", list(CASES))
 def test_reference_step_settles_with_zero_error(name):
     make, scen, opts, series, target, tf = CASES[name]
-    bench = make(**opts)
+    bench = (_pq_bench if make == "pq" else make)(**opts)
     built = bench.build()
     events = bench.events[scen]
     res = simulate(built, tf, events, dt=2e-3)  # accuracy is not at stake: z_eq is solved
     assert res.status == "completed"
     sysm = res.system
     _apply_steps(sysm, events)  # simulate() restored the parameters; the post-step system
+    if isinstance(target, str):
+        target = res[series][0] + float(target)
     z_eq = _equilibrium(sysm, res.Z[-1])
     eig = np.linalg.eigvals(state_matrix(sysm, z_eq)[0])
     at_eq = Results(np.array([0.0]), z_eq[None, :], sysm)[series][0]
