@@ -1,0 +1,502 @@
+"""Damping control of the UPFC in ``paper3m`` (issue 6): scenarios, metrics, report rows, tuning.
+
+Scenarios (:data:`DAMPING_SCENARIOS`), each a scenario of :mod:`.scenarios` plus one damping
+controller (:mod:`vscdyn.models.damping`) driving the UPFC's auxiliary inputs ``p_aux`` /
+``q_aux`` (added to its line-power references):
+
+- ``ef_tef``: energy-function converter control (eq. 16, scenario ``ef``) + the energy-function
+  (Lyapunov) damping controller ``TEF`` (the paper's ref. [14] idea): ``dP_L = K_p w``, with
+  ``w`` the washout-filtered rate of the angle across the UPFC and line L4 (bus 9 to bus 6).
+- ``ef_pod``: ``ef`` + a conventional POD (washout, two lead-lags) on the active power of L6
+  measured at bus 9 (the UPFC's own substation; L4's power is what the UPFC holds, so it is no
+  input for it), phase-compensated from the open-loop residue (:func:`pod_phase_design`).
+- ``pi_tef``: the conventional cascaded PI current control (scenario ``pi``) + ``TEF``.
+
+Why the angle to bus 6 and not to the UPFC's output node 10 (``TEF`` option ``far``): the exact
+rate is ``dW/dt = -dP_L (w_9 - w_10)``, but node 10's angle moves with ``P_L`` itself (L4's
+angle ``theta_10 - theta_6`` grows with its power), so ``w_9 - w_10`` contains the controller's
+own output and the useful gain is small. Writing ``w_9 - w_10 = w_96 - f' dP_L'`` (``f'`` =
+d(L4 angle)/d(P_L)), ``dW/dt = -dP_L w_96 + d/dt(f' dP_L^2 / 2)``: with ``W~ = W - f' dP_L^2/2``
+(the energy with L4's share counted at the UPFC) ``dW~/dt = -dP_L w_96``, and the law
+``dP_L = K w_96`` makes that rate ``-K w_96^2``. Bus 6's voltage is that of L4's far end,
+which a UPFC computes from its own measurements (``V_10`` and the line current) and L4's
+impedance; in the phasor model that estimate equals ``V_6`` exactly, and the model reads it.
+
+Tuning (:func:`eigen_sweep`, :func:`swing_sweep`, :func:`tuning_figure`): the damping ratio of
+the electromechanical modes from the eigenvalues of the linearised case with the controller,
+and the first negative swings of G1 and G2 (short simulations of the fault), against the gain.
+"""
+
+from __future__ import annotations
+
+import cmath
+import json
+import math
+import os
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from multiprocessing import get_context
+from typing import Any
+
+import numpy as np
+
+from ..analysis.eig import eigenanalysis
+from ..analysis.energy import system_energy
+from ..analysis.errors import AnalysisError
+from ..analysis.metrics import first_negative_swing, reduction_pct
+from ..case.data import Case, DynRecord
+from ..errors import CaseError
+from ..network.upfc_pf import upfc_power_flow
+from ..sim.build import Built, build, make_models
+from ..sim.results import Results, atomic_write_text
+from ..sim.simulate import simulate
+from .case import UPFC_BUS, UPFC_NAME, UPFC_NODE
+from .scenarios import GENERATORS, T_OFF, T_ON, TF, fault, scenario_case
+
+INTEGRATOR = "trbdf2_fn"  # the reproduction's integrator (registered by .reproduce)
+DT = 0.01
+UPFC_FAR = "6"  # L4's far end
+#: the branch the POD measures: L6 at bus 9 (towards bus 8), with its series impedance
+POD_LINE = {"bus": UPFC_BUS, "node": "8", "r": 0.0119, "x": 0.1008}
+TARGET = f"upfc.{UPFC_NAME}"
+
+#: TEF: gain from the eigenvalue sweep (G1 mode damping ratio at its maximum, detailed and
+#: classical machines alike, see :func:`eigen_sweep`); limits well inside the UPFC's rating
+TEF_PARAMS: dict[str, float] = {"K_p": 1.0, "K_q": 0.0, "T_w": 0.05, "T_v": 0.05,
+                                "dp_max": 0.5, "dq_max": 0.3}
+#: POD: lead-lags from :func:`pod_phase_design` (92 deg at the G1 mode, detailed machines), gain
+#: from the eigenvalue sweep
+POD_PARAMS: dict[str, float] = {"K": 0.2, "T_w": 5.0, "T1": 0.773, "T2": 0.125, "T3": 0.773,
+                                "T4": 0.125, "dp_max": 0.5}
+
+
+@dataclass(frozen=True)
+class DampingScenario:
+    """A damping scenario: UPFC scenario ``base`` of :mod:`.scenarios` plus ``controller``."""
+
+    name: str
+    title: str
+    base: str
+    controller: str  # "TEF" or "POD"
+    params: dict[str, float] = field(default_factory=dict)
+
+
+DAMPING_SCENARIOS: dict[str, DampingScenario] = {s.name: s for s in (
+    DampingScenario("ef_tef", "UPFC, energy-function control (eq. 16) + energy-function "
+                    "damping (TEF, issue 6)", "ef", "TEF", TEF_PARAMS),
+    DampingScenario("ef_pod", "UPFC, energy-function control + conventional POD on L6's power",
+                    "ef", "POD", POD_PARAMS),
+    DampingScenario("pi_tef", "UPFC, conventional PI current control + energy-function "
+                    "damping (TEF)", "pi", "TEF", TEF_PARAMS),
+)}
+
+
+def get(name: str) -> DampingScenario:
+    try:
+        return DAMPING_SCENARIOS[name]
+    except KeyError:
+        raise CaseError(f"unknown damping scenario {name!r}; damping scenarios: "
+                        f"{', '.join(DAMPING_SCENARIOS)}") from None
+
+
+# ---------------------------------------------------------------------- building
+def damping_record(controller: str, params: dict[str, float], name: str = "D1") -> DynRecord:
+    """The dynamic record of a damping controller acting on the paper's UPFC."""
+    if controller == "TEF":
+        attrs = {"bus": UPFC_BUS, "node": UPFC_NODE, "far": UPFC_FAR, "target": TARGET}
+        return DynRecord("TEF", name, {**params, "_attrs": attrs})
+    if controller == "POD":
+        prm = {"r": POD_LINE["r"], "x": POD_LINE["x"], **params}
+        attrs = {"bus": POD_LINE["bus"], "node": POD_LINE["node"], "target": TARGET}
+        return DynRecord("POD", name, {**prm, "_attrs": attrs})
+    raise CaseError(f"unknown damping controller {controller!r}; use 'TEF' or 'POD'")
+
+
+def damping_case(name: str, machines: str = "classical", **params: float) -> Case:
+    """The case of damping scenario ``name``: its UPFC scenario plus the controller record
+    (``params`` override the controller's parameters)."""
+    sc = get(name)
+    case = scenario_case(sc.base, machines)
+    case.dynamics.append(damping_record(sc.controller, {**sc.params, **params}))
+    return case
+
+
+def build_case_with(base: str, machines: str, controller: str | None,
+                    params: dict[str, float]) -> Built:
+    """Build UPFC scenario ``base`` with a damping ``controller`` (None: without)."""
+    if controller is None:
+        from .scenarios import build_scenario
+
+        return build_scenario(base, machines)
+    case = scenario_case(base, machines)
+    case.dynamics.append(damping_record(controller, params))
+    upf = upfc_power_flow(case)
+    return build(upf.case, upf, make_models(upf.case))
+
+
+def build_damping_scenario(name: str, machines: str = "classical", **params: float) -> Built:
+    """Power flow with the UPFC, models and an initialised system (as ``build_scenario``)."""
+    sc = get(name)
+    return build_case_with(sc.base, machines, sc.controller, {**sc.params, **params})
+
+
+def damping_events(name: str) -> list:
+    """The events of a damping scenario: the paper's fault, as for the other five."""
+    get(name)
+    return [fault()]
+
+
+# ---------------------------------------------------------------------- metrics
+def energy_metrics(res: Results, delay: float = 0.2) -> dict[str, float]:
+    """System transient energy after clearing (:mod:`vscdyn.analysis.energy`): ``W`` just
+    after clearing and the decay rate of the state-function part from ``T_OFF + delay``."""
+    e = system_energy(res)
+    after = res.t > T_OFF + 1e-9
+    out = {"w_clear": float(e.w_state[after][0]) if after.any() else math.nan}
+    try:
+        d = e.decay(T_OFF + delay)
+        out.update({"decay_rate_per_s": d.rate_per_s, "half_time_s": d.half_time_s,
+                    "w_end_ratio": d.ratio_end})
+    except AnalysisError as exc:
+        out["error"] = str(exc)
+    return out
+
+
+def run_damping_scenario(name: str, machines: str, dt: float = DT, tf: float = TF,
+                         progress: Callable[[float], None] | None = None
+                         ) -> tuple[Results, Built]:
+    """Build and simulate a damping scenario (or one of :data:`SCENARIOS`)."""
+    from . import _integrator  # noqa: F401  (registers "trbdf2_fn")
+    from .scenarios import build_scenario
+
+    built = (build_damping_scenario(name, machines) if name in DAMPING_SCENARIOS
+             else build_scenario(name, machines))
+    res = simulate(built, tf, [fault()], dt=dt, integrator=INTEGRATOR, progress=progress)
+    res.case = built.case  # type: ignore[attr-defined]
+    return res, built
+
+
+def _work(name: str, machines: str, dt: float, tf: float) -> dict[str, Any]:
+    from .reproduce import _upfc_summary, eig_modes, generator_metrics
+
+    res, built = run_damping_scenario(name, machines, dt, tf)
+    series = {k: res[k] for k in ("gen.G1.p", "gen.G2.p") if k in res}
+    series["t"] = res.t
+    for q in ("p_line", "v_inj"):
+        key = f"{TARGET}.{q}"
+        if key in res:
+            series[key] = res[key]
+    e = system_energy(res)
+    series["system.w_state"] = e.w_state
+    return {"name": name, "status": res.status, "message": res.message,
+            "metrics": generator_metrics(res), "energy": energy_metrics(res),
+            "eig": eig_modes(built), "upfc": _upfc_summary(res), "series": series}
+
+
+def run_damping(out_dir: str | os.PathLike, machines: str | None = None, *, dt: float = DT,
+                tf: float = TF, workers: int | None = None, tuning: bool = True,
+                names: Sequence[str] | None = None) -> dict[str, Any]:
+    """Run ``no_upfc``, ``ef`` and the damping scenarios; write ``damping_metrics.json``,
+    ``fig_damping_p.png``, ``fig_damping_energy.png``, (with ``tuning``) ``fig_tuning.png``,
+    and append the damping section to ``report.md`` (created if absent)."""
+    from .reproduce import _clean, default_machines
+
+    out = os.fspath(out_dir)
+    os.makedirs(out, exist_ok=True)
+    machines = machines or default_machines()
+    names = list(names or ["no_upfc", "ef", *DAMPING_SCENARIOS])
+    res = _parallel([(_work, (n, machines, dt, tf)) for n in names], workers)
+    runs = dict(zip(names, res, strict=True))
+    m: dict[str, Any] = {"machines": machines, "dt_s": dt, "tf_s": tf,
+                         "params": {k: {"controller": s.controller, "base": s.base, **s.params}
+                                    for k, s in DAMPING_SCENARIOS.items()},
+                         "scenarios": {n: {**r["metrics"], "energy": r["energy"],
+                                           "status": r["status"], "upfc": r["upfc"]}
+                                       for n, r in runs.items()},
+                         "eigen": {n: r["eig"] for n, r in runs.items()}}
+    m["reductions_pct"] = reductions(m["scenarios"])
+    if tuning:
+        m["tuning"] = tune_tef(machines, workers=workers)
+        tuning_figure(m["tuning"], os.path.join(out, "fig_tuning.png"))
+    _trace_figures(out, {n: r["series"] for n, r in runs.items()})
+    m = _clean(m)
+    atomic_write_text(os.path.join(out, "damping_metrics.json"),
+                      lambda fh: fh.write(json.dumps(m, indent=2) + "\n"))
+    append_report(out, m)
+    return m
+
+
+def reductions(sc: dict[str, Any], base: str = "no_upfc") -> dict[str, Any]:
+    """First-negative-swing and settling-time reductions (%) against ``base``."""
+    out: dict[str, Any] = {}
+    if base not in sc:
+        return out
+    for n, s in sc.items():
+        if n == base:
+            continue
+        out[n] = {}
+        for g in GENERATORS:
+            row = {}
+            for key, metric in (("first_negative_swing", "first_negative_swing_mw"),
+                                ("settling_time", "settling_time_s")):
+                try:
+                    row[key] = reduction_pct(sc[base][g][metric], s[g][metric])
+                except (AnalysisError, KeyError, TypeError):
+                    row[key] = None
+            out[n][g] = row
+    return out
+
+
+# ---------------------------------------------------------------------- report
+def _f(x: Any, fmt: str = "{:.1f}") -> str:
+    return "n/a" if x is None or (isinstance(x, float) and not math.isfinite(x)) \
+        else fmt.format(x)
+
+
+def report_rows(m: dict[str, Any]) -> list[str]:
+    """Markdown table rows: per scenario and generator the first negative swing (and its
+    reduction against ``no_upfc`` beside the paper's 58 % / 60 %), the settling time, the
+    damping ratio (matrix pencil and eigenvalues), and the system energy's decay."""
+    paper = {"G1": 58.0, "G2": 60.0}
+    red = m.get("reductions_pct", {})
+    rows = ["| scenario | gen | first neg. swing (MW) | reduction (paper) | settling (s) | "
+            "damping ratio (MP / eig) | energy decay rate (1/s) | W at clearing (pu rad) |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for n, s in m["scenarios"].items():
+        en = s.get("energy", {})
+        for g in GENERATORS:
+            x = s.get(g, {})
+            if "error" in x:
+                rows.append(f"| {n} | {g} | {x['error']} | | | | | |")
+                continue
+            r = red.get(n, {}).get(g, {}).get("first_negative_swing")
+            eig = m.get("eigen", {}).get(n, {}).get("per_generator", {}).get(g, {})
+            rows.append(
+                f"| {n} | {g} | {_f(x.get('first_negative_swing_mw'))} | "
+                f"{_f(r)} % ({paper[g]:.0f} %) | {_f(x.get('settling_time_s'), '{:.2f}')} | "
+                f"{_f(x.get('damping_ratio'), '{:.3f}')} / "
+                f"{_f(eig.get('damping_ratio'), '{:.3f}')} | "
+                f"{_f(en.get('decay_rate_per_s'), '{:.3f}')} | "
+                f"{_f(en.get('w_clear'), '{:.3f}')} |")
+    return rows
+
+
+def report_section(m: dict[str, Any]) -> list[str]:
+    lines = ["", "## Damping control of the UPFC (issue 6)", "",
+             f"{m.get('machines', '?')} machine models; the fault of the other scenarios. "
+             "Scenarios:", ""]
+    lines += [f"- `{k}`: {v.title}; parameters {v.params}" for k, v in
+              DAMPING_SCENARIOS.items()]
+    lines += ["", *report_rows(m), "",
+              "Energy: the system transient energy (vscdyn.analysis.energy, state-function "
+              "part), decay rate of its upper envelope from 0.2 s after clearing. Reductions: "
+              "`100 (no_upfc - scenario) / no_upfc`; the paper's values in brackets."]
+    tun = m.get("tuning")
+    if tun:
+        lines += ["", f"TEF gain chosen: K_p = {tun['chosen']:.3g} pu/(rad/s) "
+                  f"(maximum damping ratio of the G1 mode, {tun['zeta_chosen']:.3f}); "
+                  "figure `fig_tuning.png`."]
+    return lines
+
+
+def append_report(out_dir: str, m: dict[str, Any]) -> str:
+    """Append (or replace) the damping section of ``report.md``."""
+    path = os.path.join(out_dir, "report.md")
+    text = open(path).read() if os.path.exists(path) else ""
+    mark = "\n## Damping control of the UPFC (issue 6)"
+    if mark in text:
+        text = text[: text.index(mark)]
+    new = text.rstrip("\n") + "\n" + "\n".join(report_section(m)) + "\n"
+    atomic_write_text(path, lambda fh: fh.write(new))
+    return path
+
+
+# ---------------------------------------------------------------------- tuning
+def _em_modes(built: Built) -> dict[str, dict[str, float]]:
+    """Per generator the electromechanical mode its rotor participates in most."""
+    em = eigenanalysis(built.system, built.z0).electromechanical(0.1, 3.0)
+    out = {}
+    for g in GENERATORS:
+        keys = (f"gen.{g}.delta", f"gen.{g}.omega")
+        best = max(em, key=lambda md: sum(md["participation"].get(k, 0.0) for k in keys))
+        out[g] = {"real": best["real"], "imag": best["imag"], "freq_hz": best["freq_hz"],
+                  "damping_ratio": best["damping"]}
+    return out
+
+
+def eigen_sweep(gains: Sequence[float], machines: str = "classical", base: str = "ef",
+                controller: str = "TEF", params: dict[str, float] | None = None
+                ) -> list[dict[str, Any]]:
+    """Electromechanical modes (per generator) against the controller gain."""
+    key = "K_p" if controller == "TEF" else "K"
+    prm = dict(params or (TEF_PARAMS if controller == "TEF" else POD_PARAMS))
+    out = []
+    for k in gains:
+        built = build_case_with(base, machines, controller, {**prm, key: float(k)})
+        out.append({"gain": float(k), "modes": _em_modes(built)})
+    return out
+
+
+def _first_swings(base: str, machines: str, controller: str | None, params: dict[str, float],
+                  tf: float, dt: float) -> dict[str, float]:
+    from . import _integrator  # noqa: F401
+
+    built = build_case_with(base, machines, controller, params)
+    res = simulate(built, tf, [fault()], dt=dt, integrator=INTEGRATOR)
+    return {g: first_negative_swing(res.t, res[f"gen.{g}.p"], T_ON, T_OFF).depth_mw
+            for g in GENERATORS}
+
+
+def swing_sweep(gains: Sequence[float], machines: str = "classical", base: str = "ef",
+                tf: float = 3.0, dt: float = DT, workers: int | None = None
+                ) -> list[dict[str, Any]]:
+    """First negative swings of G1 and G2 (simulations of ``tf`` s) against the TEF gain."""
+    jobs = [(_first_swings, (base, machines, "TEF", {**TEF_PARAMS, "K_p": float(k)}, tf, dt))
+            for k in gains]
+    return [{"gain": float(k), "first_negative_swing_mw": r}
+            for k, r in zip(gains, _parallel(jobs, workers), strict=True)]
+
+
+def tune_tef(machines: str, gains: Sequence[float] = (0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 4.0),
+             workers: int | None = None, swings: bool = True) -> dict[str, Any]:
+    """Eigen and swing sweeps of the TEF gain; the chosen gain maximises the G1 mode's damping
+    ratio (the UPFC in L4 has little control over the G2 mode, see the report)."""
+    eig = eigen_sweep(gains, machines)
+    z = [e["modes"]["G1"]["damping_ratio"] for e in eig]
+    k = int(np.argmax(z))
+    out: dict[str, Any] = {"machines": machines, "eigen": eig, "chosen": eig[k]["gain"],
+                           "zeta_chosen": z[k]}
+    if swings:
+        jobs = [(_first_swings, ("ef", machines, "TEF", {**TEF_PARAMS, "K_p": float(k)},
+                                 3.0, DT)) for k in gains]
+        jobs.append((_first_swings, ("no_upfc", machines, None, {}, 3.0, DT)))
+        res = _parallel(jobs, workers)
+        out["swing"] = [{"gain": float(k), "first_negative_swing_mw": r}
+                        for k, r in zip(gains, res[:-1], strict=True)]
+        out["no_upfc_swing"] = res[-1]
+    return out
+
+
+def tuning_figure(tun: dict[str, Any], path: str) -> str:
+    """Damping ratio of the G1 and G2 modes (eigenvalues) and the first negative swings of
+    G1 and G2 (simulation) against the TEF gain; the chosen gain marked."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .figures import _save
+
+    g = [e["gain"] for e in tun["eigen"]]
+    fig, ax = plt.subplots(1, 2, figsize=(10, 3.8))
+    for gen, st in (("G1", "o-"), ("G2", "s--")):
+        ax[0].plot(g, [e["modes"][gen]["damping_ratio"] for e in tun["eigen"]], st,
+                   label=f"{gen} mode")
+    ax[0].set_xlabel("K_p (pu power per rad/s)")
+    ax[0].set_ylabel("damping ratio (eigenvalues)")
+    if "swing" in tun:
+        gs = [s["gain"] for s in tun["swing"]]
+        for gen, st, c in (("G1", "o-", "C0"), ("G2", "s--", "C1")):
+            ax[1].plot(gs, [s["first_negative_swing_mw"][gen] for s in tun["swing"]], st,
+                       color=c, label=gen)
+            if tun.get("no_upfc_swing"):
+                ax[1].axhline(tun["no_upfc_swing"][gen], color=c, lw=0.8,
+                              label=f"{gen} without UPFC")
+    ax[1].set_xlabel("K_p (pu power per rad/s)")
+    ax[1].set_ylabel("first negative swing (MW)")
+    for a in ax:
+        a.axvline(tun["chosen"], color="k", lw=0.8, ls=":")
+        a.grid(alpha=0.3)
+        a.legend()
+    fig.suptitle(f"TEF tuning on paper3m ({tun['machines']} machines), chosen K_p = "
+                 f"{tun['chosen']:.3g}")
+    fig.tight_layout()
+    _save(fig, path)
+    plt.close(fig)
+    return path
+
+
+def lead_lag_design(residue: complex, omega: float, max_stage_deg: float = 60.0
+                    ) -> dict[str, float]:
+    """Two equal lead-lag stages that rotate the open-loop residue onto the negative real axis
+    at ``omega`` (rad/s): ``phi = pi - arg R`` (wrapped to ``(-pi, pi]``; when
+    ``|phi| > 2 max_stage`` the gain's sign is flipped and ``phi - pi`` compensated instead),
+    ``alpha = (1 - sin(phi/2)) / (1 + sin(phi/2))``, ``T1 = T3 = 1/(omega sqrt(alpha))``,
+    ``T2 = T4 = alpha T1`` (each stage gives ``phi/2`` at ``omega``)."""
+    phi = math.pi - cmath.phase(residue)
+    phi = (phi + math.pi) % (2 * math.pi) - math.pi
+    sign = 1.0
+    if abs(phi) > math.radians(2 * max_stage_deg):
+        phi -= math.copysign(math.pi, phi)
+        sign = -1.0
+    s = math.sin(phi / 2)
+    alpha = (1 - s) / (1 + s)
+    T1 = 1.0 / (omega * math.sqrt(alpha))
+    return {"T1": T1, "T2": alpha * T1, "T3": T1, "T4": alpha * T1, "sign": sign,
+            "phase_deg": math.degrees(phi)}
+
+
+def pod_phase_design(machines: str = "classical", base: str = "ef", gen: str = "G1",
+                     eps: float = 0.02, T_w: float = 5.0) -> dict[str, float]:
+    """Lead-lag time constants of the POD from the open-loop residue of ``gen``'s mode: the
+    mode's sensitivity to a small pure gain ``eps`` (washout only, lead-lags neutral),
+    ``R = (lambda(eps) - lambda(0)) / eps``, compensated by :func:`lead_lag_design`."""
+    neutral = {**POD_PARAMS, "T_w": T_w, "T1": 0.1, "T2": 0.1, "T3": 0.1, "T4": 0.1}
+    l0 = _em_modes(build_case_with(base, machines, "POD", {**neutral, "K": 0.0}))[gen]
+    l1 = _em_modes(build_case_with(base, machines, "POD", {**neutral, "K": eps}))[gen]
+    R = (complex(l1["real"], l1["imag"]) - complex(l0["real"], l0["imag"])) / eps
+    return {**lead_lag_design(R, l0["imag"]), "residue_abs": abs(R), "freq_hz": l0["freq_hz"]}
+
+
+# ---------------------------------------------------------------------- helpers
+def _parallel(jobs: list[tuple[Callable, tuple]], workers: int | None) -> list[Any]:
+    nw = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
+    if nw == 1:
+        return [f(*a) for f, a in jobs]
+    ctx = get_context("fork") if hasattr(os, "fork") else get_context()
+    with ProcessPoolExecutor(max_workers=nw, mp_context=ctx) as pool:
+        futs = [pool.submit(f, *a) for f, a in jobs]
+        return [fu.result() for fu in futs]
+
+
+def _trace_figures(out: str, series: dict[str, dict[str, np.ndarray]]) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .figures import _save
+
+    fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    for n, s in series.items():
+        for a, g in zip(ax, GENERATORS, strict=True):
+            if f"gen.{g}.p" in s:
+                a.plot(s["t"], s[f"gen.{g}.p"], lw=0.9, label=n)
+    for a, g in zip(ax, GENERATORS, strict=True):
+        a.set_ylabel(f"{g} P (MW)")
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+    ax[1].set_xlabel("t (s)")
+    fig.tight_layout()
+    _save(fig, os.path.join(out, "fig_damping_p.png"))
+    plt.close(fig)
+    fig, a = plt.subplots(figsize=(9, 3.5))
+    for n, s in series.items():
+        if "system.w_state" in s:
+            a.semilogy(s["t"], np.maximum(np.abs(s["system.w_state"]), 1e-6), lw=0.9,
+                       label=n)
+    a.set_xlabel("t (s)")
+    a.set_ylabel("|W - W_path| (pu rad)")
+    a.grid(alpha=0.3)
+    a.legend(fontsize=8)
+    fig.tight_layout()
+    _save(fig, os.path.join(out, "fig_damping_energy.png"))
+    plt.close(fig)
+
+
+__all__ = ["DAMPING_SCENARIOS", "DampingScenario", "POD_PARAMS", "TEF_PARAMS",
+           "append_report", "build_damping_scenario", "damping_case", "damping_events",
+           "eigen_sweep", "energy_metrics", "lead_lag_design", "pod_phase_design", "report_rows",
+           "report_section", "run_damping", "run_damping_scenario", "swing_sweep",
+           "tune_tef", "tuning_figure"]

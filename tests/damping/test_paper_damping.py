@@ -1,0 +1,96 @@
+"""Damping control in paper3m: the pre-fault operating point is unchanged, and after the fault
+the energy-function damping shortens the settling time and speeds the energy's decay.
+
+The first negative swings are recorded against the paper's 58 % / 60 % (printed; see the
+report): in this case the UPFC in L4 has little authority over them (its series injection sits
+at its 0.2 pu limit through the fault), and the energy-descent law trades G2's first swing for
+the damping of the G1 mode."""
+
+from __future__ import annotations
+
+import math
+import os
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
+
+import numpy as np
+import pytest
+
+from vscdyn.analysis.metrics import first_negative_swing, reduction_pct, settling_time
+from vscdyn.paper import damping as D
+from vscdyn.paper.scenarios import T_OFF, T_ON, build_scenario
+from vscdyn.sim.simulate import simulate
+
+GENS = ("G1", "G2")
+
+
+def test_damping_scenarios_leave_the_prefault_point_unchanged():
+    """The controllers' outputs are zero in steady state: every variable of a damping scenario
+    equals that of its UPFC scenario (``ef`` or ``pi``), which in turn holds the uncontrolled
+    operating point (same generator outputs; bus voltages differ only by the UPFC's ~1 MW of
+    losses, which the infinite bus supplies)."""
+    base = build_scenario("no_upfc", "classical")
+    ref = {n: build_scenario(n, "classical") for n in ("ef", "pi")}
+    for name, sc in D.DAMPING_SCENARIOS.items():
+        b = D.build_damping_scenario(name, "classical")
+        r = ref[sc.base]
+        for a, k in r.system.index.items():
+            assert b.z0[b.system.index[a]] == pytest.approx(r.z0[k], abs=1e-12), (name, a)
+        assert b.z0[b.system.index["upfc.U1.p_aux"]] == 0.0
+        for g in GENS:
+            pb = b.system.index[f"gen.{g}.te"]
+            assert b.z0[pb] == pytest.approx(base.z0[base.system.index[f"gen.{g}.te"]],
+                                             abs=1e-9)
+        for bus in [str(k) for k in range(1, 10)]:
+            vb = abs(complex(b.z0[b.system.index[f"bus.{bus}.vr"]],
+                             b.z0[b.system.index[f"bus.{bus}.vi"]]))
+            v0 = abs(complex(base.z0[base.system.index[f"bus.{bus}.vr"]],
+                             base.z0[base.system.index[f"bus.{bus}.vi"]]))
+            assert vb == pytest.approx(v0, abs=2e-3), (name, bus)  # 7e-4 measured
+    # and it is an equilibrium: nothing moves without a disturbance
+    b = D.build_damping_scenario("ef_tef", "classical")
+    res = simulate(b, 0.3, dt=0.01)
+    assert np.max(np.abs(res.Z - b.z0)) < 1e-8
+
+
+def _run(name: str, tf: float) -> dict:
+    res, _ = D.run_damping_scenario(name, "detailed", dt=0.01, tf=tf)
+    out: dict = {}
+    for g in GENS:
+        p = res[f"gen.{g}.p"]
+        out[g] = {"first_negative_swing_mw": first_negative_swing(res.t, p, T_ON, T_OFF).depth_mw,
+                  "settling_time_s": settling_time(res.t, p, T_ON).settling_time_s}
+    out["energy"] = D.energy_metrics(res)
+    out["v_inj_max"] = float(res["upfc.U1.v_inj"].max()) if "upfc.U1.v_inj" in res else 0.0
+    return out
+
+
+@pytest.fixture(scope="module")
+def runs() -> dict[str, dict]:
+    names, tfs = ["no_upfc", "ef_tef", "ef"], [12.0, 12.0, 3.0]  # ef: first swing only
+    ctx = get_context("fork") if hasattr(os, "fork") else get_context()
+    with ProcessPoolExecutor(max_workers=2, mp_context=ctx) as pool:
+        return dict(zip(names, pool.map(_run, names, tfs), strict=True))
+
+
+def test_energy_damping_shortens_settling_and_speeds_energy_decay(runs):
+    base, tef = runs["no_upfc"], runs["ef_tef"]
+    for g in GENS:
+        # without the UPFC G1's mode is barely damped (eigenvalue -0.03 /s): not settled in
+        # 12 s; with the controller both settle (about 9.9 s and 8.7 s measured)
+        assert tef[g]["settling_time_s"] < 11.0
+        assert tef[g]["settling_time_s"] < base[g]["settling_time_s"]
+    # the system energy decays about 5 times faster (0.49 /s against 0.10 /s measured)
+    assert tef["energy"]["decay_rate_per_s"] > 3.0 * base["energy"]["decay_rate_per_s"]
+    assert tef["v_inj_max"] <= 0.2 + 1e-9  # within the series injection limit
+
+
+def test_first_negative_swings_against_the_paper(runs):
+    base, ef, tef = runs["no_upfc"], runs["ef"], runs["ef_tef"]
+    red = {g: reduction_pct(base[g]["first_negative_swing_mw"],
+                            tef[g]["first_negative_swing_mw"]) for g in GENS}
+    print("first negative swing reductions with ef_tef (paper: G1 58 %, G2 60 %):", red)
+    # constant-power control deepens G1's first swing; the energy damping takes most of
+    # that back (62 -> 52 MW measured, 49 MW without the UPFC)
+    assert tef["G1"]["first_negative_swing_mw"] < ef["G1"]["first_negative_swing_mw"]
+    assert all(math.isfinite(r) for r in red.values())
