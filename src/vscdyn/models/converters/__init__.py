@@ -8,7 +8,7 @@ Devices are listed in ``case.devices`` as dicts with a ``model`` key, e.g.::
 
 :func:`device_models` turns them into model objects; :func:`vscdyn.sim.build.make_models` calls
 it, and :func:`device_power_flow` solves the power flow with the shunt converters' draws.
-A device model class is any registered model of family ``"converter"``; it may define a
+A device model class is any registered model that is not a machine or a source; it may define a
 classmethod ``from_devices(case, records) -> list[Model]`` (the converters here group their
 instances by options, see :mod:`.base`), otherwise ``cls(names, params, attrs)`` is used with
 ``bus``, ``to`` and ``from`` taken as the link attributes.
@@ -51,9 +51,11 @@ def device_models(case: Any) -> list[Model]:
     models: list[Model] = []
     for name, recs in grouped.items():
         cls = MODEL_REGISTRY.get(name)
-        if cls is None or cls.family != "converter":
-            known = sorted(n for n, c in MODEL_REGISTRY.items() if c.family == "converter")
-            raise CaseError(f"device model {name!r} is not supported; devices: {known}",
+        if cls is None or cls.family in ("machine", "source"):
+            known = sorted(n for n, c in MODEL_REGISTRY.items()
+                           if c.family not in ("machine", "source"))
+            raise CaseError(f"device model {name!r} is not supported as a device (machines and "
+                            f"sources are dynamic records of generators); devices: {known}",
                             case.source)
         if hasattr(cls, "from_devices"):
             models += cls.from_devices(case, recs)
