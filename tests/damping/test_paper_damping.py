@@ -16,9 +16,12 @@ from multiprocessing import get_context
 import numpy as np
 import pytest
 
+from vscdyn.analysis.eig import eigenanalysis
 from vscdyn.analysis.metrics import first_negative_swing, reduction_pct, settling_time
+from vscdyn.analysis.modes import matrix_pencil
 from vscdyn.paper import damping as D
 from vscdyn.paper.scenarios import T_OFF, T_ON, build_scenario
+from vscdyn.sim.events import SetpointStep
 from vscdyn.sim.simulate import simulate
 
 GENS = ("G1", "G2")
@@ -94,3 +97,20 @@ def test_first_negative_swings_against_the_paper(runs):
     # that back (62 -> 52 MW measured, 49 MW without the UPFC)
     assert tef["G1"]["first_negative_swing_mw"] < ef["G1"]["first_negative_swing_mw"]
     assert all(math.isfinite(r) for r in red.values())
+
+
+def test_matrix_pencil_agrees_with_eigenvalues_in_paper3m():
+    """paper3m (detailed machines) with the UPFC and TEF, a small mechanical-power pulse at G1:
+    both electromechanical modes from the matrix pencil on the rotor speeds agree with the
+    eigenvalues within 2 % in damping ratio and frequency (0.1 % and 0.5 % measured)."""
+    built = D.build_damping_scenario("ef_tef", "detailed")
+    em = eigenanalysis(built.system, built.z0).electromechanical(0.3, 3.0)
+    res = simulate(built, 8.0, [SetpointStep("gen.G1.tm0", 0.2, delta=0.02),
+                                SetpointStep("gen.G1.tm0", 0.3, delta=-0.02)], dt=0.01)
+    m = res.t > 0.6
+    for g in GENS:
+        lam = max(em, key=lambda x: x["participation"].get(f"gen.{g}.omega", 0.0))
+        modes = matrix_pencil(res.t[m], res[f"gen.{g}.omega"][m], detrend="difference")
+        est = min(modes, key=lambda x: abs(x.freq_hz - lam["freq_hz"]))
+        assert est.damping_ratio == pytest.approx(lam["damping"], rel=0.02), g
+        assert est.freq_hz == pytest.approx(lam["freq_hz"], rel=0.02), g
