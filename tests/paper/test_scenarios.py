@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import vscdyn.paper._integrator  # noqa: F401
 from vscdyn.errors import CaseError
 from vscdyn.paper.machines import detailed_available
 from vscdyn.paper.scenarios import SCENARIOS, build_scenario, get
@@ -45,7 +44,7 @@ def test_equilibrium_without_disturbance(built):
     for name, bb in b.items():
         F = bb.system.residual(bb.z0, 0.0)
         assert np.max(np.abs(F)) < 1e-9, name
-        res = simulate(bb, 1.0, [], dt=0.01, integrator="trbdf2_fn")
+        res = simulate(bb, 1.0, [], dt=0.01, integrator="trbdf2")
         dz = np.diff(res.Z, axis=0) / np.diff(res.t)[:, None]
         states = ~bb.system.is_alg
         worst = np.max(np.abs(dz[:, states]))
@@ -64,7 +63,7 @@ def test_first_swing_stable(name):
     from vscdyn.paper.scenarios import fault
 
     res = simulate(build_scenario(name, "classical"), 2.5, [fault()], dt=0.01,
-                   integrator="trbdf2_fn")
+                   integrator="trbdf2")
     assert res.status == "completed"
     t, d = res.t, np.degrees(res["gen.G2.delta"])
     first = (t > 1.0) & (t < 2.0)

@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import vscdyn.paper._integrator  # noqa: F401  (registers "trbdf2_fn")
 from vscdyn.analysis.eig import eigenanalysis
 from vscdyn.errors import CaseError, InitializationError
 from vscdyn.models.converters.upfc import UPFC
@@ -28,7 +27,7 @@ def faulted():
     out = {}
     for dt in (5e-4, 2.5e-4):
         b = build_scenario("ef", "classical")
-        out[dt] = simulate(b, 0.3, [Fault("5", 0.10, 0.25)], dt=dt, integrator="trbdf2_fn")
+        out[dt] = simulate(b, 0.3, [Fault("5", 0.10, 0.25)], dt=dt, integrator="trbdf2")
     return out
 
 
@@ -131,7 +130,7 @@ def test_p_ref_step_tracks_with_zero_error():
     b = build(upf.case, upf, make_models(upf.case))
     p0 = upf.upfc["U1"].p_ref
     res = simulate(b, 8.0, [SetpointStep("upfc.U1.p_ref", t=0.2, delta=-0.1)], dt=0.01,
-                   integrator="trbdf2_fn")
+                   integrator="trbdf2")
     t = res.t
     p_line = res["upfc.U1.p_line"] / 100.0
     assert p_line[t < 0.2] == pytest.approx(p0, abs=1e-9)

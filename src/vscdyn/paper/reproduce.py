@@ -27,11 +27,10 @@ from ..analysis.metrics import reduction_pct, swing_metrics
 from ..network.ybus import branch_admittances
 from ..sim.results import Results, atomic_write_text
 from ..sim.simulate import simulate
-from . import _integrator  # noqa: F401  (registers the integrator "trbdf2_fn")
 from .case import UPFC_LINE, UPFC_NAME
 from .scenarios import GENERATORS, SCENARIOS, T_OFF, T_ON, TF, build_scenario, fault
 
-INTEGRATOR = "trbdf2_fn"
+INTEGRATOR = "trbdf2"  # the engine's TR-BDF2 (with its full-Newton fallback)
 DT = 0.01
 #: the paper's claims (section 6)
 PAPER = {
