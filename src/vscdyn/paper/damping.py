@@ -54,7 +54,6 @@ from ..sim.simulate import simulate
 from .case import UPFC_BUS, UPFC_NAME, UPFC_NODE
 from .scenarios import GENERATORS, T_OFF, T_ON, TF, fault, scenario_case
 
-INTEGRATOR = "trbdf2_fn"  # the reproduction's integrator (registered by .reproduce)
 DT = 0.01
 UPFC_FAR = "6"  # L4's far end
 #: the branch the POD measures: L6 at bus 9 (towards bus 8), with its series impedance
@@ -167,12 +166,11 @@ def run_damping_scenario(name: str, machines: str, dt: float = DT, tf: float = T
                          progress: Callable[[float], None] | None = None
                          ) -> tuple[Results, Built]:
     """Build and simulate a damping scenario (or one of :data:`SCENARIOS`)."""
-    from . import _integrator  # noqa: F401  (registers "trbdf2_fn")
     from .scenarios import build_scenario
 
     built = (build_damping_scenario(name, machines) if name in DAMPING_SCENARIOS
              else build_scenario(name, machines))
-    res = simulate(built, tf, [fault()], dt=dt, integrator=INTEGRATOR, progress=progress)
+    res = simulate(built, tf, [fault()], dt=dt, integrator=_integrator(), progress=progress)
     res.case = built.case  # type: ignore[attr-defined]
     return res, built
 
@@ -340,10 +338,8 @@ def eigen_sweep(gains: Sequence[float], machines: str = "classical", base: str =
 
 def _first_swings(base: str, machines: str, controller: str | None, params: dict[str, float],
                   tf: float, dt: float) -> dict[str, float]:
-    from . import _integrator  # noqa: F401
-
     built = build_case_with(base, machines, controller, params)
-    res = simulate(built, tf, [fault()], dt=dt, integrator=INTEGRATOR)
+    res = simulate(built, tf, [fault()], dt=dt, integrator=_integrator())
     return {g: first_negative_swing(res.t, res[f"gen.{g}.p"], T_ON, T_OFF).depth_mw
             for g in GENERATORS}
 
@@ -450,6 +446,13 @@ def pod_phase_design(machines: str = "classical", base: str = "ef", gen: str = "
 
 
 # ---------------------------------------------------------------------- helpers
+def _integrator() -> str:
+    """The reproduction's integrator (the same as for the other five scenarios)."""
+    from .reproduce import INTEGRATOR
+
+    return INTEGRATOR
+
+
 def _parallel(jobs: list[tuple[Callable, tuple]], workers: int | None) -> list[Any]:
     nw = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
     if nw == 1:
