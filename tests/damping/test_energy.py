@@ -91,3 +91,22 @@ def test_energy_decay_fits_an_exponential():
     assert fit.rate_per_s == pytest.approx(-2 * sigma, rel=0.03)
     assert fit.half_time_s == pytest.approx(np.log(2) / (-2 * sigma), rel=0.03)
     assert energy_decay(t, np.ones_like(t), 0.0).rate_per_s == pytest.approx(0.0, abs=1e-12)
+
+
+def test_lossy_network_energy_with_path_integral_converges_with_dt():
+    """paper3m without the UPFC (classical machines, lossy lines, resistive constant-impedance
+    loads): with the path-dependent conductance terms integrated along the trajectory, W is a
+    first integral too; its drift falls at least second order with the step (ratios 5.7 and
+    5.0 measured), while the path-dependent part itself is much larger (1.3e-3)."""
+    from vscdyn.paper.scenarios import build_scenario
+
+    built = build_scenario("no_upfc", "classical")
+    d, path = [], 0.0
+    for dt in (0.02, 0.01, 0.005):
+        res = simulate(built, 3.0, pulse("gen.G1.tm0", 0.3), dt=dt, tol=1e-10)
+        e = system_energy(res)
+        after = res.t > T_PULSE[1] + 1e-9
+        d.append(float(np.ptp(e.w[after])))
+        path = float(np.ptp(e.w_path[after]))
+    assert path > 100 * d[1]
+    assert d[0] / d[1] > 3.0 and d[1] / d[2] > 3.0
