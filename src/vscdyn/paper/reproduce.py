@@ -249,8 +249,9 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
         if n not in SCENARIOS:
             raise ValueError(f"unknown scenario {n!r}; scenarios: {', '.join(SCENARIOS)}")
     jobs: list[tuple[str, float, str | None]] = [(n, dt, out) for n in names]
-    if check_dt:
-        jobs.append(("ef" if "ef" in names else names[0], dt / 2, None))
+    check_name = "ef" if "ef" in names else names[0]
+    if check_dt:  # the half-step run costs most: first, so that it does not run alone at the end
+        jobs.insert(0, (check_name, dt / 2, None))
     t0 = time.perf_counter()
     done = _run_jobs(jobs, machines, tf, progress, workers)
     wall = time.perf_counter() - t0
@@ -268,8 +269,7 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
         "wall_s": wall,
     }
     if check_dt:
-        name = jobs[-1][0]
-        metrics["dt_check"] = _dt_check(done[(name, dt / 2)], done[(name, dt)], dt)
+        metrics["dt_check"] = _dt_check(done[(check_name, dt / 2)], done[(check_name, dt)], dt)
     metrics = _clean(metrics)
     atomic_write_text(os.path.join(out, "metrics.json"),
                       lambda fh: fh.write(json.dumps(metrics, indent=2) + "\n"))
