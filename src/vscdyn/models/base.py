@@ -59,19 +59,21 @@ class Param:
 
 
 class VarView:
-    """Attribute access to named rows of an array: ``v.delta`` is ``u[k]`` for ``delta``."""
+    """Attribute access to named rows of an array: ``v.delta`` is ``u[k]`` for ``delta``.
 
-    __slots__ = ("_u", "_pos")
+    The rows are views into ``u`` held in the instance dictionary (attribute reads are plain
+    dictionary look-ups: this object is built at every residual evaluation); assignment writes
+    into ``u``.
+    """
 
     def __init__(self, u: np.ndarray, pos: dict[str, int]):
-        object.__setattr__(self, "_u", u)
-        object.__setattr__(self, "_pos", pos)
+        d = self.__dict__
+        d.update(zip(pos, u, strict=True))
+        d["_u"] = u
+        d["_pos"] = pos
 
     def __getattr__(self, name: str) -> np.ndarray:
-        try:
-            return self._u[self._pos[name]]
-        except KeyError:
-            raise AttributeError(name) from None
+        raise AttributeError(name)
 
     def __setattr__(self, name: str, value: Any) -> None:
         self._u[self._pos[name]] = value

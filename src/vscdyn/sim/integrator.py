@@ -53,9 +53,10 @@ class Counters:
 class Newton:
     """Modified Newton with a cached LU of ``M - d h J``."""
 
-    tol: float = 1e-6
+    tol: float = 1e-5
     max_iter: int = 12
     max_age: int = 50
+    slow_iter: int = 2  # a solve needing more iterations refreshes the Jacobian next time
     counters: Counters = field(default_factory=Counters)
 
     def __post_init__(self) -> None:
@@ -121,6 +122,8 @@ class Newton:
             if ok:
                 self.eta = eta
                 self.age += 1
+                if _it >= self.slow_iter:  # slow contraction: the Jacobian is stale
+                    self.age = self.max_age
                 return z
             self.eta = 1.0
             if fresh:
@@ -175,7 +178,7 @@ class TRBDF2:
     W = np.sqrt(2.0) / 4.0
     E = np.array([(1.0 - 4.0 * np.sqrt(2.0) / 4.0) / 3.0, 1.0 / 3.0, -2.0 * D_TRBDF2 / 3.0])
 
-    def __init__(self, tol: float = 1e-6):
+    def __init__(self, tol: float = 1e-5):
         self.newton = Newton(tol=tol)
         self.counters = self.newton.counters
         self._zdot: np.ndarray | None = None
@@ -238,7 +241,7 @@ class BackwardEuler:
     name = "be"
     order = 1
 
-    def __init__(self, tol: float = 1e-6):
+    def __init__(self, tol: float = 1e-5):
         self.newton = Newton(tol=tol)
         self.counters = self.newton.counters
         self._zdot: np.ndarray | None = None

@@ -105,7 +105,7 @@ def _check_events(events: Sequence[Event], case: Case, tf: float) -> None:
 
 
 def simulate(case: Case | Built, tf: float, events: Sequence[Event] = (), *, dt: float = 0.01,
-             integrator: str = "trbdf2", tol: float = 1e-6, sync_limit_deg: float = 180.0,
+             integrator: str = "trbdf2", tol: float = 1e-5, sync_limit_deg: float = 180.0,
              default_machine: str | None = None, progress: Callable[[float], None] | None = None,
              save_every: int = 1, adaptive: bool = False, rtol: float = 1e-3,
              atol: float = 1e-4, dt_max: float | None = None) -> Results:

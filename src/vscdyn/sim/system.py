@@ -33,6 +33,7 @@ class Block:
     n_own: int
     nw_rows: list[tuple[int, np.ndarray, np.ndarray]]  # (local row, lower, upper)
     frozen: list[np.ndarray] | None = None  # limit status held during a step (freeze_limits)
+    vec_fd: bool | None = None  # stacked differences work for this model (None: untested)
 
 
 class System:
@@ -113,7 +114,7 @@ class System:
     # -------------------------------------------------------------- residual
     def _local(self, b: Block, u: np.ndarray, t: float) -> np.ndarray:
         r = b.model.residual(VarView(u, b.pos), t)
-        R = np.zeros_like(u)
+        R = np.zeros(u.shape)
         pos = b.pos
         for name, val in r.items():
             R[pos[name]] = val
@@ -191,27 +192,65 @@ class System:
         return F
 
     def jacobian(self, z: np.ndarray, t: float) -> sp.csc_matrix:
-        """``dF/dz``: the network block exactly, each model by vectorised differences."""
-        rows = [self.J_net.tocoo().row]
-        cols = [self.J_net.tocoo().col]
-        vals = [self.J_net.tocoo().data]
+        """``dF/dz``: the network block exactly, each model by forward differences.
+
+        All perturbations of a block are evaluated in one residual call: the local array gets a
+        middle axis, ``(n_local, 1 + n_local, n_inst)``, slice 0 unperturbed and slice ``k + 1``
+        with variable ``k`` perturbed (the contract makes residuals valid for any trailing
+        shape). The first time, the result is compared with one call per variable; a model
+        whose residual does not broadcast falls back to that loop.
+        """
+        coo = self.J_net.tocoo()
+        rows, cols, vals = [coo.row], [coo.col], [coo.data]
         for b in self.blocks:
             u0 = z[b.gidx]
-            R0 = self._local(b, u0, t)
-            for k in range(u0.shape[0]):
-                h = 1e-7 * np.maximum(1.0, np.abs(u0[k]))
-                u = u0.copy()
-                u[k] += h
-                dR = (self._local(b, u, t) - R0) / h
-                nzm = dR != 0.0
-                if not nzm.any():
-                    continue
-                rows.append(b.gidx[nzm])
-                cols.append(np.broadcast_to(b.gidx[k], b.gidx.shape)[nzm])
-                vals.append(dR[nzm])
+            h = 1e-7 * np.maximum(1.0, np.abs(u0))  # (n_local, n_inst)
+            if b.vec_fd is not False:
+                dR = self._fd_stacked(b, u0, h, t)
+                if b.vec_fd is None:
+                    ref = self._fd_loop(b, u0, h, t)
+                    ok = dR is not None and dR.shape == ref.shape and np.allclose(
+                        dR, ref, rtol=1e-6, atol=1e-6 * max(1.0, float(np.abs(ref).max())))
+                    b.vec_fd = bool(ok)
+                    dR = dR if ok else ref
+            else:
+                dR = self._fd_loop(b, u0, h, t)
+            # dR[j, k, i] = d R_j / d u_k for instance i
+            nzm = dR != 0.0
+            r_idx = np.broadcast_to(b.gidx[:, None, :], dR.shape)
+            c_idx = np.broadcast_to(b.gidx[None, :, :], dR.shape)
+            rows.append(r_idx[nzm])
+            cols.append(c_idx[nzm])
+            vals.append(dR[nzm])
         J = sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                           shape=(self.nz, self.nz))
         return J.tocsc()
+
+    def _fd_stacked(self, b: Block, u0: np.ndarray, h: np.ndarray, t: float):
+        nl, n = u0.shape
+        U = np.repeat(u0[:, None, :], nl + 1, axis=1)
+        k = np.arange(nl)
+        U[k, k + 1, :] += h
+        try:
+            with np.errstate(all="ignore"):
+                R = self._local(b, U, t)
+        except Exception:  # a residual that does not broadcast: use the loop
+            b.vec_fd = False
+            return None
+        if R.shape != U.shape:
+            b.vec_fd = False
+            return None
+        return (R[:, 1:, :] - R[:, :1, :]) / h[None, :, :]
+
+    def _fd_loop(self, b: Block, u0: np.ndarray, h: np.ndarray, t: float) -> np.ndarray:
+        nl, n = u0.shape
+        R0 = self._local(b, u0, t)
+        dR = np.empty((nl, nl, n))
+        for k in range(nl):
+            u = u0.copy()
+            u[k] += h[k]
+            dR[:, k, :] = (self._local(b, u, t) - R0) / h[k]
+        return dR
 
     def clip_limits(self, z: np.ndarray) -> bool:
         """Hold non-windup states inside their limits (after an accepted step); True if any
