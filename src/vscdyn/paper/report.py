@@ -59,6 +59,15 @@ def _claim_rows(m: dict[str, Any]) -> list[str]:
             verdict = "**no**: formally smaller, but both are worsenings"
         rows.append(f"| {g}: improvement smaller with r = 0 (figs. 8-9) | yes | "
                     f"`r0` {_f(r_0)} % vs `ef` {_f(r_ef)} % | - | {verdict} |")
+    u = {n: sc.get(n, {}).get("upfc", {}).get("w_err_mean_after_clearing")
+         for n in ("ef", "ef_base", "r0")}
+    if all(v is not None for v in u.values()):
+        ok = [u[n] < u["r0"] for n in ("ef", "ef_base")]
+        verdict = "yes" if all(ok) else ("partly (one reading)" if any(ok) else "**no**")
+        rows.append("| added dissipation makes the converter's error energy decay faster "
+                    "(eqs. 11-14) | yes (the design idea) | "
+                    f"mean w_err {u['ef']:.3g} vs `r0` {u['r0']:.3g} pu s | "
+                    f"{u['ef_base']:.3g} vs {u['r0']:.3g} pu s | {verdict} |")
     return rows
 
 

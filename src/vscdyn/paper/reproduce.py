@@ -135,8 +135,21 @@ def _upfc_summary(res: Results) -> dict[str, Any]:
             "v_inj_max": float(res[pre + "v_inj"].max()),
             "series_limit_time_s": float(np.sum(dtv * (sat > 0.5))),
             "shunt_current_limit_time_s": float(np.sum(dtv * (res[pre + "sat_ish"][1:] > 0.5))),
+            # error energy of eq. (16)'s references, time-averaged after clearing: what the
+            # added dissipation r acts on (eqs. 11-14)
+            "w_err_mean_after_clearing": float(_time_mean(t, res[pre + "w_err"], T_OFF)),
+            "w_err_max_after_clearing": float(res[pre + "w_err"][t > T_OFF + 1e-9].max()),
             "p_line_end_mw": float(res[pre + "p_line"][-1]),
             "p_line_ref_mw": float(res[pre + "p_line"][0])}
+
+
+def _time_mean(t: np.ndarray, y: np.ndarray, t0: float) -> float:
+    """Mean of ``y`` over ``t > t0`` by the trapezoid rule (duplicate event samples are fine)."""
+    w = t > t0 + 1e-9
+    tt, yy = t[w], y[w]
+    if tt.size < 2 or tt[-1] <= tt[0]:
+        return float("nan")
+    return float(np.sum(0.5 * (yy[1:] + yy[:-1]) * np.diff(tt)) / (tt[-1] - tt[0]))
 
 
 def _work(name: str, machines: str, dt: float, tf: float, out_dir: str | None,
