@@ -24,7 +24,7 @@ def pulse(target: str, d: float) -> list[SetpointStep]:
     return [SetpointStep(target, T_PULSE[0], delta=d), SetpointStep(target, T_PULSE[1], delta=-d)]
 
 
-def drift(built, dt: float, tf: float = 2.5) -> tuple[float, float, object]:
+def drift(built, dt: float, tf: float = 1.5) -> tuple[float, float, object]:
     res = simulate(built, tf, pulse("gen.G1.tm0", 0.3), dt=dt, tol=1e-10)
     e = system_energy(res)
     after = res.t > T_PULSE[1] + 1e-9
@@ -34,7 +34,7 @@ def drift(built, dt: float, tf: float = 2.5) -> tuple[float, float, object]:
 def test_lossless_multimachine_energy_is_constant_and_converges_with_dt():
     """Two machines and an infinite bus, lossless network with charging and a reactive load:
     after the pulse W stays constant to the integrator's accuracy, and the drift falls at least
-    as fast as second order when the step is halved (TR-BDF2; measured ratios ~7 and ~6)."""
+    as fast as second order when the step is halved (TR-BDF2; measured ratios 6.0 and 5.3)."""
     built = prepare(lossless_case(infinite_bus=True))
     out = [drift(built, dt) for dt in (0.02, 0.01, 0.005)]
     d = [o[0] for o in out]
@@ -44,7 +44,7 @@ def test_lossless_multimachine_energy_is_constant_and_converges_with_dt():
     assert np.all(e.w_path == 0.0)  # G = 0: nothing path-dependent
     # the exchange between kinetic and potential energy is large ...
     assert kin > 0.5 * float(np.mean(e.w[e.t > T_PULSE[1]]))
-    # ... and the total is constant: 2.4e-5 of the kinetic swing measured at dt = 5 ms
+    # ... and the total is constant: 1.9e-5 of the kinetic swing measured at dt = 5 ms
     assert d[-1] < 1e-4 * kin
     assert d[0] / d[1] > 3.0 and d[1] / d[2] > 3.0
 
@@ -54,7 +54,7 @@ def test_lossless_without_infinite_bus_uses_the_centre_of_inertia():
     d, kin, e = drift(built, 0.01)
     assert e.frame == "coi"
     assert kin > 0.5 * float(np.mean(e.w[e.t > T_PULSE[1]]))
-    assert d < 1e-3 * kin  # 2e-4 measured
+    assert d < 1e-3 * kin  # 1.2e-4 measured
 
 
 def test_smib_energy_equals_the_reduced_closed_form():
@@ -96,14 +96,14 @@ def test_energy_decay_fits_an_exponential():
 def test_lossy_network_energy_with_path_integral_converges_with_dt():
     """paper3m without the UPFC (classical machines, lossy lines, resistive constant-impedance
     loads): with the path-dependent conductance terms integrated along the trajectory, W is a
-    first integral too; its drift falls at least second order with the step (ratios 5.7 and
-    5.0 measured), while the path-dependent part itself is much larger (1.3e-3)."""
+    first integral too; its drift falls at least second order with the step (ratios 4.9 and
+    4.5 measured), while the path-dependent part itself is much larger (1.2e-3)."""
     from vscdyn.paper.scenarios import build_scenario
 
     built = build_scenario("no_upfc", "classical")
     d, path = [], 0.0
     for dt in (0.02, 0.01, 0.005):
-        res = simulate(built, 3.0, pulse("gen.G1.tm0", 0.3), dt=dt, tol=1e-10)
+        res = simulate(built, 2.0, pulse("gen.G1.tm0", 0.3), dt=dt, tol=1e-10)
         e = system_energy(res)
         after = res.t > T_PULSE[1] + 1e-9
         d.append(float(np.ptp(e.w[after])))

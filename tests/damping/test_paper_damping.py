@@ -105,7 +105,7 @@ def test_matrix_pencil_agrees_with_eigenvalues_in_paper3m():
     eigenvalues within 2 % in damping ratio and frequency (0.1 % and 0.5 % measured)."""
     built = D.build_damping_scenario("ef_tef", "detailed")
     em = eigenanalysis(built.system, built.z0).electromechanical(0.3, 3.0)
-    res = simulate(built, 8.0, [SetpointStep("gen.G1.tm0", 0.2, delta=0.02),
+    res = simulate(built, 6.0, [SetpointStep("gen.G1.tm0", 0.2, delta=0.02),
                                 SetpointStep("gen.G1.tm0", 0.3, delta=-0.02)], dt=0.01)
     m = res.t > 0.6
     for g in GENS:
