@@ -10,6 +10,8 @@ from __future__ import annotations
 import importlib
 from types import ModuleType
 
+from ..errors import VscdynError
+
 __all__ = [
     "AnalysisError",
     "SignalError",
@@ -25,8 +27,9 @@ __all__ = [
 ]
 
 
-class AnalysisError(ValueError):
-    """Base class of all errors raised by :mod:`vscdyn.analysis`."""
+class AnalysisError(VscdynError, ValueError):
+    """Base class of all errors raised by :mod:`vscdyn.analysis` (a :class:`VscdynError`, so the
+    command line reports it as one clear line)."""
 
 
 class SignalError(AnalysisError):

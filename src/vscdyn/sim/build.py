@@ -8,6 +8,7 @@ power-flow voltages, set the bus voltages from the power flow, initialise each m
 
 from __future__ import annotations
 
+import warnings
 from collections import defaultdict
 from dataclasses import dataclass
 from typing import Any
@@ -76,7 +77,12 @@ def make_models(case: Case, default_machine: str | None = None) -> list[Model]:
     grouped: dict[str, list] = defaultdict(list)
     unsupported = []
     has_machine: set[str] = set()
+    offline = {g.name for g in case.generators if not g.status}
+    skipped: list[str] = []
     for rec in case.dynamics:
+        if rec.target in offline:
+            skipped.append(f"{rec.model} of {rec.target}")
+            continue
         cls = MODEL_REGISTRY.get(rec.model.upper())
         if cls is None:
             unsupported.append(rec)
@@ -84,6 +90,9 @@ def make_models(case: Case, default_machine: str | None = None) -> list[Model]:
         if cls.family in MACHINE_FAMILIES:
             has_machine.add(rec.target)
         grouped[rec.model.upper()].append(rec)
+    if skipped:
+        warnings.warn(f"{case.source or case.name}: dynamic records of out-of-service generators "
+                      f"ignored: {', '.join(skipped)}", stacklevel=3)
     if unsupported:
         lines = [f"  {r.model} for {r.target}" + (f" ({r.source}:{r.line})" if r.line else "")
                  for r in unsupported]
@@ -119,7 +128,7 @@ def make_models(case: Case, default_machine: str | None = None) -> list[Model]:
                     if "ra" in known:
                         params.setdefault("ra", g.r_source)
             elif cls.family not in MACHINE_FAMILIES and "bus" in r.params:
-                attr = {"bus": str(r.params.pop("bus"))}
+                attr = {"bus": str(params.pop("bus"))}
             else:
                 attr = {k: str(v) for k, v in params.pop("_attrs", {}).items()}
                 if not attr:
