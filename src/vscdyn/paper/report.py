@@ -59,6 +59,21 @@ def _claim_rows(m: dict[str, Any]) -> list[str]:
             verdict = "**no**: formally smaller, but both are worsenings"
         rows.append(f"| {g}: improvement smaller with r = 0 (figs. 8-9) | yes | "
                     f"`r0` {_f(r_0)} % vs `ef` {_f(r_ef)} % | - | {verdict} |")
+    la = {n: sc.get(n, {}).get("line_L4", {}) for n in ("no_upfc", "ef", "ef_base")}
+    key = "p_range_mw_first_4s_after_clearing"
+    if all(la[n].get(key) is not None for n in la):
+        ok = [la[n][key] < la["no_upfc"][key] for n in ("ef", "ef_base")]
+        verdict = "yes" if all(ok) else ("partly (one reading)" if any(ok) else "**no**")
+        late = {n: la[n].get("p_range_mw_later") for n in la}
+        rows.append("| the UPFC is a strong barrier against L4's power oscillations (fig. 7) | "
+                    "yes | peak-to-peak of L4's P in the 4 s after clearing "
+                    f"{la['ef'][key]:.0f} vs {la['no_upfc'][key]:.0f} MW (later "
+                    f"{_f(late['ef'], '{:.0f}')} vs {_f(late['no_upfc'], '{:.0f}')} MW) | "
+                    f"{la['ef_base'][key]:.0f} vs {la['no_upfc'][key]:.0f} MW (later "
+                    f"{_f(late['ef_base'], '{:.0f}')} MW) | {verdict}"
+                    + (" at first; the swing then grows" if all(ok) and late["ef"] is not None
+                       and late["no_upfc"] is not None and late["ef"] > late["no_upfc"]
+                       else "") + " |")
     u = {n: sc.get(n, {}).get("upfc", {}).get("w_err_mean_after_clearing")
          for n in ("ef", "ef_base", "r0")}
     if all(v is not None for v in u.values()):

@@ -172,10 +172,18 @@ def _work(name: str, machines: str, dt: float, tf: float, out_dir: str | None,
             np.savetxt(fh, data, delimiter=",", fmt="%.10g")
 
         atomic_write_text(os.path.join(out_dir, f"{name}.csv"), write)
+    lp = series[f"line.{UPFC_LINE}.p"]
+    t = series["t"]
+    early = (t > T_OFF + 1e-9) & (t <= T_OFF + 4.0)
+    late = t > T_OFF + 4.0
+    line = {"p0_mw": float(lp[0]),
+            "p_range_mw_first_4s_after_clearing": float(np.ptp(lp[early])) if early.any()
+            else None,
+            "p_range_mw_later": float(np.ptp(lp[late])) if late.any() else None}
     stats = {k: v for k, v in res.stats.items() if k != "events"}
     stats["wall_s"] = wall
     return {"name": name, "status": res.status, "message": res.message,
-            "metrics": generator_metrics(res), "eig": eig_modes(built),
+            "metrics": generator_metrics(res), "eig": eig_modes(built), "line_L4": line,
             "upfc": _upfc_summary(res), "stats": stats,
             "series": {k: series[k] for k in ("t",) + FIG_SERIES if k in series}}
 
@@ -274,7 +282,7 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
         "settings": {"dt_s": dt, "tf_s": tf, "integrator": INTEGRATOR,
                      "fault": {"bus": "5", "t_on": T_ON, "t_off": T_OFF}},
         "scenarios": {n: {**r["metrics"], "status": r["status"], "message": r["message"],
-                          "upfc": r["upfc"], "stats": r["stats"]}
+                          "line_L4": r["line_L4"], "upfc": r["upfc"], "stats": r["stats"]}
                       for n, r in results.items()},
         "eigen": {n: r["eig"] for n, r in results.items()},
         "reductions_pct": _reductions(results),
