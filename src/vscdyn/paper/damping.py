@@ -217,6 +217,9 @@ def run_damping(out_dir: str | os.PathLike, machines: str | None = None, *, dt: 
     if tuning:
         m["tuning"] = tune_tef(machines, workers=workers)
         tuning_figure(m["tuning"], os.path.join(out, "fig_tuning.png"))
+        m["tuning_pod"] = {"design": pod_phase_design(machines),
+                           "eigen": eigen_sweep((0.05, 0.1, 0.2, 0.4, 0.8), machines,
+                                                controller="POD")}
     _trace_figures(out, {n: r["series"] for n, r in runs.items()})
     m = _clean(m)
     atomic_write_text(os.path.join(out, "damping_metrics.json"),
@@ -290,12 +293,47 @@ def report_section(m: dict[str, Any]) -> list[str]:
               "Energy: the system transient energy (vscdyn.analysis.energy, state-function "
               "part), decay rate of its upper envelope from 0.2 s after clearing. Reductions: "
               "`100 (no_upfc - scenario) / no_upfc`; the paper's values in brackets."]
+    lines += ["", *_verdicts(m)]
     tun = m.get("tuning")
     if tun:
         lines += ["", f"TEF gain chosen: K_p = {tun['chosen']:.3g} pu/(rad/s) "
                   f"(maximum damping ratio of the G1 mode, {tun['zeta_chosen']:.3f}); "
                   "figure `fig_tuning.png`."]
+    pod = m.get("tuning_pod")
+    if pod:
+        d = pod["design"]
+        zs = ", ".join(f"K = {e['gain']:.3g}: {e['modes']['G1']['damping_ratio']:.3f}"
+                       for e in pod["eigen"])
+        lines += ["", f"POD: residue phase compensation {d['phase_deg']:.1f} deg at "
+                  f"{d['freq_hz']:.3f} Hz (T1 = T3 = {d['T1']:.3f} s, T2 = T4 = {d['T2']:.3f} "
+                  f"s); G1-mode damping ratio against the gain: {zs}."]
     return lines
+
+
+def _verdicts(m: dict[str, Any]) -> list[str]:
+    """Per damping scenario: the paper's goals (first-negative-swing reductions >= 58 % / 60 %,
+    shorter settling than ``no_upfc``) reached or not."""
+    paper = {"G1": 58.0, "G2": 60.0}
+    sc, red = m["scenarios"], m.get("reductions_pct", {})
+    out = []
+    for n in DAMPING_SCENARIOS:
+        if n not in sc or "no_upfc" not in sc:
+            continue
+        parts = []
+        for g in GENERATORS:
+            r = red.get(n, {}).get(g, {}).get("first_negative_swing")
+            ts, tb = sc[n].get(g, {}).get("settling_time_s"), sc["no_upfc"].get(g, {}).get(
+                "settling_time_s")
+            ok_r = r is not None and r >= paper[g]
+            ok_t = ts is not None and (tb is None or ts < tb)
+            def st(x: Any) -> str:
+                return "not settled" if x is None else f"{x:.2f} s"
+
+            parts.append(f"{g}: swing reduction {_f(r)} % (goal {paper[g]:.0f} %: "
+                         f"{'reached' if ok_r else 'not reached'}), settling {st(ts)} vs "
+                         f"{st(tb)} without the UPFC ({'shorter' if ok_t else 'not shorter'})")
+        out.append(f"- `{n}`: " + "; ".join(parts) + ".")
+    return out
 
 
 def append_report(out_dir: str, m: dict[str, Any]) -> str:
