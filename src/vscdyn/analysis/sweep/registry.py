@@ -130,6 +130,11 @@ def get_target(name: str) -> Applier:
     try:
         return _TARGETS[name]
     except KeyError:
+        from .targets import engine_target
+
+        tgt = engine_target(name)
+        if tgt is not None:
+            return tgt
         known = ", ".join(known_targets()) or "none registered yet"
         raise SweepSpecError(
             f"unknown case {name!r} (known cases: {known}); the engine registers cases with "

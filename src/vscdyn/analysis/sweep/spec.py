@@ -50,7 +50,7 @@ __all__ = ["ParameterRange", "SweepSpec", "SpecEvaluator", "load_spec", "resolve
 _TOP_KEYS = {"sweep", "parameters"}
 _SWEEP_KEYS = {"case", "metric", "function", "mode", "name", "description"}
 _RANGE_KEYS = {"values", "start", "stop", "num", "log"}
-_SEGMENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*$")
+_SEGMENT = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_\-]*$")  # "1_1": PSS/E names start with digits
 Scalar = bool | int | float | str
 
 
