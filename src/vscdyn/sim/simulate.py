@@ -23,12 +23,37 @@ class LossOfSynchronism(UserWarning):
 
 def prepare(case: Case, *, pf=None, default_machine: str | None = None) -> Built:
     """Power flow (unless given), models and an initialised system."""
-    from ..network.powerflow import power_flow
-
     if pf is None:
-        pf = power_flow(case)
+        case, pf = steady_state(case)
     models = make_models(case, default_machine=default_machine)
     return build(case, pf, models)
+
+
+def steady_state(case: Case):
+    """The power flow that matches the case's devices: a UPFC's own power flow (it may return
+    a case with its output node), the shunt converters' draws, or the plain power flow."""
+    from ..network.powerflow import power_flow
+
+    models = {str(d.get("model", "")).upper() for d in case.devices}
+    if "UPFC" in models:
+        if models - {"UPFC"}:
+            raise CaseError(f"a UPFC together with {sorted(models - {'UPFC'})} devices has no "
+                            "combined power flow yet; pass pf= to prepare()", case.source)
+        from ..network.upfc_pf import upfc_power_flow
+
+        upf = upfc_power_flow(case)
+        return upf.case, upf
+    if models & {"VSC", "STATCOM"}:
+        if models - {"VSC", "STATCOM"}:
+            raise CaseError(f"no steady state for {sorted(models - {'VSC', 'STATCOM'})} devices "
+                            "in a general case yet; pass pf= to prepare()", case.source)
+        from ..models.converters.steady import device_power_flow
+
+        return case, device_power_flow(case)
+    if models:
+        raise CaseError(f"no steady state for {sorted(models)} devices in a general case yet; "
+                        "pass pf= to prepare()", case.source)
+    return case, power_flow(case)
 
 
 class _Network:
