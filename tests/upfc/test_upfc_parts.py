@@ -62,3 +62,40 @@ def test_instances_grouped_by_options():
     models = UPFC.from_devices(None, devs)
     got = sorted((m.controller, m.r_basis, tuple(m.names)) for m in models)
     assert got == [("ef", "base", ("C",)), ("ef", "branch", ("A", "D")), ("pi", "branch", ("B",))]
+
+
+def test_measured_dc_voltage_option():
+    """Erratum E5: with the measured V_dc in eq. (16)'s denominator the case still starts in
+    equilibrium and every converter mode is stable (T_m = 2 ms)."""
+    from vscdyn.analysis.eig import eigenanalysis
+    from vscdyn.paper.scenarios import build_scenario
+
+    b = build_scenario("ef_base", "classical", dc_voltage="measured")
+    m = next(x.model for x in b.system.blocks if x.model.name == "UPFC")
+    assert m.dc_voltage == "measured"
+    assert np.max(np.abs(b.system.residual(b.z0, 0.0))) < 1e-9
+    e = eigenanalysis(b.system, b.z0)
+    conv = [mode for mode in e.modes
+            if sum(v for k, v in mode["participation"].items() if k.startswith("upfc.")) > 0.5]
+    assert conv and max(mode["real"] for mode in conv) < -1.0
+
+
+@pytest.mark.parametrize("controller", ["ef", "pi"])
+def test_two_instances_residual(controller):
+    """The per-instance loop (n > 1) gives each instance the numpy path's values."""
+    vals = [{"p_ref": 1.2, "q_ref": -0.1, "v_ref": 1.02, "q_sh0": 0.0, "r1": 0.35, "r3": 0.3},
+            {"p_ref": 0.5, "q_ref": 0.2, "v_ref": 0.98, "q_sh0": 0.1, "vs_max": 0.1}]
+    m = UPFC(["A", "B"], vals, [{"bus": "1", "node": "2"}, {"bus": "3", "node": "4"}],
+             controller=controller)
+    m.w_b, m.sbase = 2 * np.pi * 60, 100.0
+    names = m.local_names()
+    rng = np.random.default_rng(7)
+    u = 0.3 * rng.standard_normal((len(names), 2))
+    pos = {n: k for k, n in enumerate(names)}
+    u[pos["vdc"]] += 1.0
+    u[pos["vmir"]] += 1.0
+    u[pos["vr"]] += 1.0
+    fast = m.residual(VarView(u, pos), 0.0)
+    slow = m._signals(VarView(u, pos), m.p, _NP).f
+    for k, val in slow.items():
+        assert np.ravel(fast[k]) == pytest.approx(np.ravel(val), rel=1e-12, abs=1e-13), k
