@@ -129,3 +129,14 @@ def test_unreachable_targets(base_case, upfc_pf):
     c = insert_upfc(base_case, "L4", "9", "U1", node="10", u_max=1.5, vs_max=1.0, v_ref=1.1)
     with pytest.raises(PowerFlowError, match="shunt current"):
         upfc_power_flow(c)
+
+
+def test_prepare_uses_the_upfc_power_flow(upfc_case, upfc_pf):
+    """vscdyn.prepare (simulate's entry) solves the UPFC's own power flow and starts in
+    equilibrium, at the same point as upfc_power_flow."""
+    from vscdyn.sim import prepare
+
+    b = prepare(upfc_case)
+    assert any(m.name == "UPFC" for m in (blk.model for blk in b.system.blocks))
+    assert np.max(np.abs(b.system.residual(b.z0, 0.0))) < 1e-9
+    assert np.allclose(b.system.voltages(b.z0), upfc_pf.V, atol=1e-10)
