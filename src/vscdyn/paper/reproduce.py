@@ -286,6 +286,12 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
         "eigen": {n: r["eig"] for n, r in results.items()},
         "reductions_pct": _reductions(results),
         "paper": PAPER,
+        "notes": {
+            "null": "a non-finite value: settling_time_s null = never settled within its 2 % "
+                    "band in the record (infinite); a reduction null = undefined",
+            "units": "powers in MW, times in s; eigen real parts in 1/s; upfc w_err in pu s",
+            "reductions_pct": "100 (no_upfc - scenario) / no_upfc; negative = worse",
+        },
         "wall_s": wall,
     }
     if check_dt:
