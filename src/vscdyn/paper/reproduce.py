@@ -31,6 +31,10 @@ from .scenarios import GENERATORS, SCENARIOS, T_OFF, T_ON, TF, build_scenario, f
 
 INTEGRATOR = "trbdf2"  # the engine's TR-BDF2 (with its full-Newton fallback)
 DT = 0.01
+#: Newton tolerance on the increments (pu, rad). Measured on `ef`, detailed machines, 20 s:
+#: 1e-6, 1e-5 and 1e-4 give the same G1 metrics to 4 digits (first negative swing 61.9386,
+#: 61.9388, 61.9400 MW; damping ratio -0.0358) for 10.2, 7.9 and 6.1 CPU-s.
+TOL = 1e-4
 #: the paper's claims (section 6)
 PAPER = {
     "first_negative_swing_reduction_pct": {"G1": 58.0, "G2": 60.0},
@@ -76,7 +80,8 @@ def run_scenario(name: str, machines: str, dt: float = DT, tf: float = TF,
     """Build and simulate one scenario; returns the results (with ``res.case``) and the built
     system (for the eigenvalues)."""
     built = build_scenario(name, machines)
-    res = simulate(built, tf, [fault()], dt=dt, integrator=INTEGRATOR, progress=progress)
+    res = simulate(built, tf, [fault()], dt=dt, integrator=INTEGRATOR, tol=TOL,
+                   progress=progress)
     res.case = built.case  # type: ignore[attr-defined]
     return res, built
 
