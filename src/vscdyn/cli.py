@@ -5,6 +5,7 @@
     vscdyn eig CASE [--dyr FILE] [--json]
     vscdyn cct CASE --fault-bus B [--tol 1e-3] [--json]
     vscdyn paper [--out DIR]
+    vscdyn paper-analysis --out DIR [--machines M] [--workers N]
     vscdyn vsc-compare --out DIR
     vscdyn sweep SPEC.toml --out DIR [--workers N | --scheduler ADDR]
 """
@@ -135,6 +136,14 @@ def cmd_paper(args) -> int:
     return 0
 
 
+def cmd_paper_analysis(args) -> int:
+    from .paper.robustness import run_robustness
+
+    run_robustness(args.out, machines=args.machines, workers=args.workers,
+                   progress=not args.quiet)
+    return 0
+
+
 def cmd_vsc_compare(args) -> int:
     from .benches.compare import run_compare
 
@@ -193,6 +202,14 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--out", default="paper_out", help="output folder (default ./paper_out)")
     sp.add_argument("--quiet", action="store_true")
     sp.set_defaults(func=cmd_paper)
+
+    sp = sub.add_parser("paper-analysis", help="robustness of the paper's claim: damping vs r "
+                        "and gains, critical clearing times")
+    sp.add_argument("--out", required=True, help="output folder")
+    sp.add_argument("--machines", choices=("classical", "detailed"), default=None)
+    sp.add_argument("--workers", type=int, default=None)
+    sp.add_argument("--quiet", action="store_true")
+    sp.set_defaults(func=cmd_paper_analysis)
 
     sp = sub.add_parser("vsc-compare", help="energy-function vs PI control on the VSC benches")
     sp.add_argument("--out", required=True)
