@@ -106,7 +106,8 @@ BAD = [
     (spec_dict({"x": {"values": [1]}}, mode="random"), r"mode = 'random' must be 'grid' or 'list'"),
     (spec_dict({}), r"no \[parameters.NAME\] table"),
     (spec_dict({"x": 3}), r"'x' = 3 must be a table"),
-    (spec_dict({"1x": {"values": [1]}}), r"parameter name '1x' is not a dotted path"),
+    # segments may start with a digit (PSS/E names such as gen.1_1.H), but not contain spaces
+    (spec_dict({"x y": {"values": [1]}}), r"parameter name 'x y' is not a dotted path"),
     ({"sweep": {}, "parameters": {"x": {"values": [1]}}}, r"exactly one of metric"),
     ({"sweep": {"function": FN, "metric": "p0_mw", "case": "c"},
       "parameters": {"x": {"values": [1]}}}, r"exactly one of metric"),

@@ -125,12 +125,16 @@ def _first_machine(built) -> str:
 
 
 def engine_target(name: str) -> CaseTarget | None:
-    """A :class:`CaseTarget` when ``name`` is a built-in case or an existing case file."""
+    """A :class:`CaseTarget` when ``name`` is a loadable built-in case or an existing file."""
     import os
 
-    from ...case.loader import builtin_names
+    from ...case.loader import load_case
+    from ...errors import CaseError
 
-    base = name.split("_")[0]
-    if name in builtin_names() or base in builtin_names() or os.path.isfile(name):
+    if os.path.isfile(name):
         return CaseTarget(name)
-    return None
+    try:
+        _CACHE[(name, None)] = load_case(name)
+    except CaseError:
+        return None
+    return CaseTarget(name)
