@@ -29,7 +29,7 @@ CASES = {
     "kundur_gencls": ("kundur/kundur.raw", "kundur/kundur_gencls_notoggle.dyr", 8),
     "kundur_full": ("kundur/kundur.raw", "kundur/kundur_full_notoggle.dyr", 8),
     "ieee14": ("ieee14/ieee14.raw", "ieee14/ieee14_notoggle.dyr", 9),
-    "wecc": ("wecc/wecc.raw", "wecc/wecc_full.dyr", 5),
+    "wecc_gencls": ("wecc/wecc.raw", "wecc/wecc_gencls.dyr", 5),
     "npcc": ("npcc/npcc.raw", "npcc/npcc_full.dyr", 4),
 }
 
@@ -81,7 +81,7 @@ def run_andes(raw: Path, dyr: Path, bus: int, tf: float, tstep: float, repeat: i
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--cases", default="kundur_gencls,kundur_full,ieee14,npcc")
+    ap.add_argument("--cases", default="kundur_gencls,kundur_full,npcc,wecc_gencls")
     ap.add_argument("--tf", type=float, default=20.0)
     ap.add_argument("--tstep", type=float, default=1 / 120)
     ap.add_argument("--repeat", type=int, default=1)
