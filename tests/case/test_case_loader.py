@@ -28,9 +28,10 @@ def test_unknown_builtin_lists_builtins():
         load_case("ieee999")
     msg = str(e.value)
     assert "unknown built-in case 'ieee999'" in msg
-    assert "kundur" in msg and "wscc9 (also wscc9_classical)" in msg and ".raw" in msg
+    assert "wscc9 (also wscc9_classical, wscc9_detailed)" in msg and ".raw" in msg
+    assert "kundur (also kundur_classical, kundur_full)" in msg
     with pytest.raises(CaseError, match="'wscc9' has no variant 'clasical'; its variants: "
-                                        "classical"):
+                                        "classical, detailed"):
         load_case("wscc9_clasical")
 
 

@@ -123,3 +123,52 @@ def test_unwritable_value():
     case.dynamics[0].params["bad"] = None
     with pytest.raises(CaseError, match="cannot write dynamic GENCLS 1_1"):
         dumps_toml(case)
+
+
+VARIANT_TEXT = """[case]
+name = "v"
+[options]
+variants = ["plain", "fancy"]
+[[bus]]
+name = "1"
+kind = "slack"
+[[generator]]
+name = "G"
+bus = "1"
+[[dynamic]]
+model = "GENCLS"
+target = "G"
+params = { H = 3.0 }
+variants = ["plain"]
+[[dynamic]]
+model = "GENROU"
+target = "G"
+params = { H = 4.0 }
+variants = "fancy"
+[[dynamic]]
+model = "SEXS"
+target = "G"
+params = { K = 100.0 }
+"""
+
+
+def test_variant_records():
+    """A record tagged with variants belongs to those only, an untagged one to all; the first
+    declared variant is the default."""
+    models = {v: [d.model for d in parse_toml(VARIANT_TEXT, "v.toml", v).dynamics]
+              for v in (None, "plain", "fancy")}
+    assert models == {None: ["GENCLS", "SEXS"], "plain": ["GENCLS", "SEXS"],
+                      "fancy": ["GENROU", "SEXS"]}
+    fancy = parse_toml(VARIANT_TEXT, "v.toml", "fancy")
+    assert fancy.dynamics[0].line == 16  # lines count every record, selected or not
+    # the written case is the selected one, without tags, and reads back equal
+    _same(fancy, parse_toml(dumps_toml(fancy), "x.toml", "fancy"))
+    with pytest.raises(CaseError, match=r"v.toml: no variant 'odd'; the variants: plain, fancy"):
+        parse_toml(VARIANT_TEXT, "v.toml", "odd")
+    bad = VARIANT_TEXT.replace('variants = "fancy"', 'variants = ["fancy", "shiny"]')
+    with pytest.raises(CaseError, match=r"v.toml:20: \[\[dynamic\]\] #2: variant 'shiny' is not "
+                                        r"declared in \[options\] variants \(plain, fancy\)"):
+        parse_toml(bad, "v.toml")
+    bad = VARIANT_TEXT.replace('variants = "fancy"', "variants = []")
+    with pytest.raises(CaseError, match=r"key 'variants' must be a variant name or a non-empty"):
+        parse_toml(bad, "v.toml")

@@ -42,6 +42,8 @@ def _load_builtin(name: str) -> Case:
                 raise CaseError(
                     f"built-in case {base!r} has no variant {variant!r}; its variants: "
                     f"{', '.join(variants) or 'none'}")
+            if variant != variants[0]:  # the first variant is what the bare name loads
+                case = read_toml(path, variant=variant)
             case.options["variant"] = variant
             case.name = name
             return case
@@ -68,7 +70,8 @@ def load_case(name_or_path: str | Path, dyr: str | Path | None = None, *,
     """Load and validate a case.
 
     ``name_or_path`` is a built-in name (``"wscc9"``, or with a variant suffix such as
-    ``"wscc9_classical"``; the variant is recorded in ``case.options["variant"]``) or a file
+    ``"wscc9_classical"`` or ``"wscc9_detailed"``; the bare name loads the first variant, and
+    the variant is recorded in ``case.options["variant"]``) or a file
     path: ``.toml`` (native format), ``.raw`` (PSS/E) or ``.m`` (MATPOWER). ``dyr`` is a PSS/E
     dynamic data file whose records are appended to ``case.dynamics``. ``ignore_unsupported``
     skips (with a warning) unsupported RAW sections and DYR models instead of raising.

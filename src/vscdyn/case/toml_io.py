@@ -25,9 +25,17 @@ Layout (units as in :mod:`vscdyn.case.data`; keys are the data classes' field na
     model = "GENCLS"
     target = "1_1"
     params = { H = 23.64, D = 0.0 }
+    variants = ["classical"]       # optional: only in these variants (see below)
 
     [[device]]                     # free-form tables (converters), kept as dicts
     type = "UPFC"
+
+**Variants.** ``[options] variants`` names the variants of a case; the first is the default.
+A ``[[dynamic]]`` record with a ``variants`` key (a list of those names, or one name) belongs
+to those variants only; a record without it belongs to all. Reading selects the records of one
+variant (``variant=`` of :func:`parse_toml` / :func:`read_toml`, else the default), so that one
+file holds, e.g., the classical and the detailed dynamics of one network. The written case is
+the selected one (its records carry no ``variants`` key).
 
 Omitted keys take the data classes' defaults. Names may be written as integers (``bus = 5``).
 Unknown keys and wrong types raise :class:`~vscdyn.errors.CaseError` naming the file, the
@@ -162,8 +170,29 @@ def _element(ctx: _Ctx, table: str, k: int, raw: Any, cls: type) -> Any:
     return cls(**kw)
 
 
-def parse_toml(text: str, source: str = "<toml>") -> Case:
-    """Parse the text of a TOML case; ``source`` names it in messages."""
+def _record_variants(ctx: _Ctx, k: int, raw: Any, known: list) -> list[str] | None:
+    """The ``variants`` key of ``[[dynamic]]`` #k (removed from ``raw``), checked."""
+    if not isinstance(raw, dict) or "variants" not in raw:
+        return None
+    tags = raw.pop("variants")
+    if isinstance(tags, str):
+        tags = [tags]
+    if not isinstance(tags, list) or not tags or not all(isinstance(t, str) for t in tags):
+        raise ctx.err("dynamic", k, f"key 'variants' must be a variant name or a non-empty list "
+                                    f"of them, got {tags!r}", "variants")
+    for t in tags:
+        if t not in known:
+            raise ctx.err("dynamic", k, f"variant {t!r} is not declared in [options] variants "
+                                        f"({', '.join(map(str, known)) or 'none'})", "variants")
+    return tags
+
+
+def parse_toml(text: str, source: str = "<toml>", variant: str | None = None) -> Case:
+    """Parse the text of a TOML case; ``source`` names it in messages.
+
+    ``variant`` selects the dynamic records of that variant (default: the first one declared in
+    ``[options] variants``; see the module docstring).
+    """
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
@@ -188,14 +217,24 @@ def parse_toml(text: str, source: str = "<toml>") -> Case:
     if not isinstance(opts, dict):
         raise CaseError("'options' must be a table [options]", source)
     case.options = dict(opts)
+    known = opts.get("variants", [])
+    if not isinstance(known, list):
+        raise ctx.err("options", None, "key 'variants' must be a list of names", "variants")
+    if variant is not None and variant not in known:
+        raise CaseError(f"no variant {variant!r}; the variants: "
+                        f"{', '.join(map(str, known)) or 'none'}", source)
+    chosen = variant if variant is not None else (known[0] if known else None)
     for table, cls in _TABLES.items():
         items = _array(ctx, data, table)
         out = getattr(case, table + ("es" if table in ("bus", "branch") else "s"))
         out.extend(_element(ctx, table, k, raw, cls) for k, raw in enumerate(items))
     for k, raw in enumerate(_array(ctx, data, "dynamic")):
+        raw = dict(raw) if isinstance(raw, dict) else raw
+        tags = _record_variants(ctx, k, raw, known)
         rec = _element(ctx, "dynamic", k, raw, DynRecord)
         rec.source, rec.line = source, ctx.line("dynamic", k)
-        case.dynamics.append(rec)
+        if tags is None or chosen in tags:
+            case.dynamics.append(rec)
     for k, raw in enumerate(_array(ctx, data, "device")):
         if not isinstance(raw, dict):
             raise ctx.err("device", k, "must be a table")
@@ -210,14 +249,14 @@ def _array(ctx: _Ctx, data: dict, table: str) -> list:
     return items
 
 
-def read_toml(path: str | Path) -> Case:
-    """Read a TOML case file (not yet validated)."""
+def read_toml(path: str | Path, variant: str | None = None) -> Case:
+    """Read a TOML case file (not yet validated); ``variant`` as in :func:`parse_toml`."""
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
     except OSError as e:
         raise CaseError(f"cannot read the file: {e.strerror}", str(p)) from None
-    return parse_toml(text, str(p))
+    return parse_toml(text, str(p), variant)
 
 
 # ---------------------------------------------------------------------- writing
