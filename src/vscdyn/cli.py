@@ -132,7 +132,7 @@ def cmd_cct(args) -> int:
 def cmd_paper(args) -> int:
     from .paper import run_paper
 
-    run_paper(args.out, progress=not args.quiet)
+    run_paper(args.out, progress=not args.quiet, damping=args.damping)
     return 0
 
 
@@ -201,6 +201,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("paper", help="reproduce the paper's 3-machine UPFC study")
     sp.add_argument("--out", default="paper_out", help="output folder (default ./paper_out)")
     sp.add_argument("--quiet", action="store_true")
+    sp.add_argument("--damping", action="store_true",
+                    help="also run the UPFC damping-control scenarios (ef_tef, ef_pod, pi_tef)")
     sp.set_defaults(func=cmd_paper)
 
     sp = sub.add_parser("paper-analysis", help="robustness of the paper's claim: damping vs r "

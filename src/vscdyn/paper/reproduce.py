@@ -258,12 +258,15 @@ def _clean(x: Any) -> Any:
 def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *,
               machines: str | None = None, dt: float = DT, tf: float = TF,
               scenarios: list[str] | None = None, workers: int | None = None,
-              check_dt: bool = True, figures: bool = True) -> dict[str, Any]:
+              check_dt: bool = True, figures: bool = True, damping: bool = False
+              ) -> dict[str, Any]:
     """Run the reproduction and write ``metrics.json``, ``NAME.csv``, figures, ``report.md``.
 
     ``machines``: ``"detailed"`` (default when available) or ``"classical"``; ``dt``: time
     step (s); ``check_dt``: also run ``ef`` at ``dt/2`` and report the metric differences;
     ``workers``: processes (default: the number of cores, at most the number of runs).
+    ``damping``: also run the damping-control scenarios (:func:`.damping.run_damping`: writes
+    ``damping_metrics.json`` and their figures, and appends their section to ``report.md``).
     Returns the metrics dictionary (as written to ``metrics.json``).
     """
     out = os.fspath(out_dir)
@@ -311,4 +314,8 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
     from .report import write_report
 
     write_report(out, metrics)
+    if damping:
+        from .damping import run_damping
+
+        metrics["damping"] = run_damping(out, machines, dt=dt, tf=tf, workers=workers)
     return metrics
