@@ -170,7 +170,7 @@ def run_damping_scenario(name: str, machines: str, dt: float = DT, tf: float = T
 
     built = (build_damping_scenario(name, machines) if name in DAMPING_SCENARIOS
              else build_scenario(name, machines))
-    res = simulate(built, tf, [fault()], dt=dt, integrator=_integrator(), progress=progress)
+    res = simulate(built, tf, [fault()], dt=dt, progress=progress, **_sim_options())
     res.case = built.case  # type: ignore[attr-defined]
     return res, built
 
@@ -377,7 +377,7 @@ def eigen_sweep(gains: Sequence[float], machines: str = "classical", base: str =
 def _first_swings(base: str, machines: str, controller: str | None, params: dict[str, float],
                   tf: float, dt: float) -> dict[str, float]:
     built = build_case_with(base, machines, controller, params)
-    res = simulate(built, tf, [fault()], dt=dt, integrator=_integrator())
+    res = simulate(built, tf, [fault()], dt=dt, **_sim_options())
     return {g: first_negative_swing(res.t, res[f"gen.{g}.p"], T_ON, T_OFF).depth_mw
             for g in GENERATORS}
 
@@ -484,11 +484,11 @@ def pod_phase_design(machines: str = "classical", base: str = "ef", gen: str = "
 
 
 # ---------------------------------------------------------------------- helpers
-def _integrator() -> str:
-    """The reproduction's integrator (the same as for the other five scenarios)."""
-    from .reproduce import INTEGRATOR
+def _sim_options() -> dict[str, Any]:
+    """The reproduction's integrator and Newton tolerance (as for the other five scenarios)."""
+    from .reproduce import INTEGRATOR, TOL
 
-    return INTEGRATOR
+    return {"integrator": INTEGRATOR, "tol": TOL}
 
 
 def _parallel(jobs: list[tuple[Callable, tuple]], workers: int | None) -> list[Any]:
