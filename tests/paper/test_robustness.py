@@ -75,6 +75,9 @@ def test_cct_bracket_is_verified_by_two_more_runs():
     assert hi - lo <= tol
     assert r["cct_s"] == lo
     assert r["unstable_by"] == ["loss_of_synchronism"]
+    assert r["n_evals"] == len(r["history"])
+    assert r["stable_above"] == []  # a plain classical system: one boundary
+    assert 0.0 < r["los_after_clearing_s"] <= t_post
     assert _status("no_upfc", lo, t_post) == "completed"
     assert _status("no_upfc", hi, t_post) == "loss_of_synchronism"
 
@@ -101,7 +104,7 @@ def test_files_and_markdown(small):
     for name in SCENARIOS:  # every scenario has its row of reference modes
         assert f"| `{name}` | {res['reference_modes'][name]['G1']['real']:+.4f} |" in md
     for name, c in res["cct"].items():
-        assert f"| `{name}` | {c['cct_s']:.3f} |" in md
+        assert f"| `{name}` | {c['cct_s']:.4f} | {c['bracket'][0]:.4f} - " in md
     assert res["verdicts"]["summary"] in md
 
 

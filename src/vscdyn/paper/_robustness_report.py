@@ -20,6 +20,8 @@ BASIS_TITLES = {"branch": "E4 'branch': r = ratio x branch resistance",
                 "base": "E4 'base': r in pu of the base impedance"}
 #: a change of the damping ratio below this is "no change" in the verdicts
 ZETA_EPS = 0.005
+#: a loss of synchronism later than this after clearing is not a first-swing loss (s)
+LATE_LOS_S = 1.5
 
 
 def clean(x: Any) -> Any:
@@ -160,6 +162,17 @@ def _cct_verdicts(res: dict[str, Any]) -> tuple[list[str], dict[str, float]]:
                 "longer" if delta[n] > 0 else "shorter")
         out.append(f"CCT {n}: {c['cct_s']:.3f} s against {base['cct_s']:.3f} s without the UPFC "
                    f"({1000 * delta[n]:+.0f} ms, {word} at the {1000 * tol:.0f} ms tolerance).")
+    for n, c in cct.items():
+        los = c.get("los_after_clearing_s")
+        if los is not None and los > LATE_LOS_S:
+            out.append(f"CCT {n}: at the bracket's unstable end synchronism is lost {los:.2f} s "
+                       "after clearing, not in the first swing: the boundary depends on the "
+                       f"{res['settings']['cct_t_post']:g}-s window after clearing.")
+        if c.get("stable_above"):
+            again = ", ".join(f"{x:.4f}" for x in c["stable_above"])
+            out.append(f"CCT {n}: stable again at {again}"
+                       " s above the bracket - the stability boundary is not monotonic; the "
+                       "CCT given is the first boundary.")
     if "ef" in cct and "r0" in cct and cct["ef"]["cct_s"] is not None \
             and cct["r0"]["cct_s"] is not None:
         d = cct["ef"]["cct_s"] - cct["r0"]["cct_s"]
@@ -265,15 +278,21 @@ def markdown(res: dict[str, Any]) -> str:
           f"{st['cct_t_max']:g} s (raised if stable); stable = the run to "
           f"{st['cct_t_post']:g} s after clearing completes without loss of synchronism "
           "(rotor-angle spread > 180 deg).", "",
-          "| scenario | CCT (s) | bracket (stable, unstable) (s) | runs | unstable runs ended by |",
-          "| --- | --- | --- | --- | --- |"]
+          "| scenario | CCT (s) | bracket (stable, unstable) (s) | runs | unstable runs ended by "
+          "| loss of sync after clearing, at the unstable end (s) | checked above the bracket "
+          "(s): stable ones |",
+          "| --- | --- | --- | --- | --- | --- | --- |"]
     for n, c in res["cct"].items():
         if not isinstance(c, dict) or "bracket" not in c:
-            L.append(f"| `{n}` | error: {(c or {}).get('error', '?')} | | | |")
+            L.append(f"| `{n}` | error: {(c or {}).get('error', '?')} | | | | | |")
             continue
         b = c["bracket"]
-        L.append(f"| `{n}` | {_f(c['cct_s'])} | {_f(b[0])} - {_f(b[1])} | {c['n_evals']} | "
-                 f"{', '.join(c.get('unstable_by', [])) or '-'} |")
+        probes = ", ".join(f"{p[0]:.4f}" for p in c.get("probes_above", []))
+        L.append(f"| `{n}` | {_f(c['cct_s'], '{:.4f}')} | {_f(b[0], '{:.4f}')} - "
+                 f"{_f(b[1], '{:.4f}')} | {c['n_evals']} | "
+                 f"{', '.join(c.get('unstable_by', [])) or '-'} | "
+                 f"{_f(c.get('los_after_clearing_s'), '{:.2f}')} | {probes or '-'}: "
+                 f"{', '.join(f'{x:.4f}' for x in c.get('stable_above', [])) or 'none'} |")
     L += ["", "### What the numbers say", ""]
     L += [f"- {s}" for key in ("damping_vs_r", "swings", "damping_vs_gains", "cct")
           for s in v[key]]

@@ -180,17 +180,24 @@ def first_swings(machines: str, scenario: str, tf: float = 6.0, dt: float = 0.01
 
 def clearing_time(scenario: str, machines: str, *, tol: float = 0.005, t_on: float = T_ON,
                   t_min: float = 0.10, t_max: float = 0.60, t_post: float = 3.0,
-                  dt: float = 0.01, t_limit: float = 2.0, **upfc: Any) -> dict[str, Any]:
+                  dt: float = 0.01, t_limit: float = 2.0, probes_above: int = 4,
+                  probe_step: float = 0.01, **upfc: Any) -> dict[str, Any]:
     """Critical clearing time of the bus-5 fault applied at ``t_on`` in ``scenario``.
 
     A clearing time ``tc`` is stable when the run to ``t_on + tc + t_post`` completes (no loss
     of synchronism, no numerical failure). Bisection between ``t_min`` (stable) and ``t_max``
     (unstable; raised by half until unstable, up to ``t_limit``) to a bracket of width
-    ``<= tol``. Returns ``cct_s`` (the bracket's stable end), ``bracket``, ``n_evals`` and the
-    ``history`` of ``(tc, stable, status)``.
+    ``<= tol``. The bisection assumes one stable-to-unstable transition: ``probes_above`` runs
+    at ``probe_step`` intervals above the bracket check it (``stable_above``: those found
+    stable, i.e. a stable island beyond the first boundary).
+
+    Returns ``cct_s`` (the bracket's stable end), ``bracket``, ``n_evals``, ``history`` rows
+    ``[tc, stable, status, t_end]`` (``t_end``: when the run stopped, the loss-of-synchronism
+    time for an unstable run), ``unstable_by``, ``los_after_clearing_s`` (at the bracket's
+    unstable end) and the probes.
     """
     built = build_scenario(scenario, machines, **upfc)
-    seen: dict[float, tuple[bool, str]] = {}
+    seen: dict[float, list[Any]] = {}
     history: list[list[Any]] = []
 
     def stable(tc: float) -> bool:
@@ -200,9 +207,9 @@ def clearing_time(scenario: str, machines: str, *, tol: float = 0.005, t_on: flo
                 res = simulate(built, t_on + tc + t_post,
                                [Fault(FAULT_BUS, t_on, t_on + tc)], dt=dt,
                                integrator=INTEGRATOR)
-            seen[tc] = (res.status == "completed", res.status)
-            history.append([tc, *seen[tc]])
-        return seen[tc][0]
+            seen[tc] = [tc, res.status == "completed", res.status, float(res.t[-1])]
+            history.append(seen[tc])
+        return bool(seen[tc][1])
 
     hi = t_max
     while True:
@@ -214,11 +221,20 @@ def clearing_time(scenario: str, machines: str, *, tol: float = 0.005, t_on: flo
                 raise
             if hi >= t_limit:
                 return {"cct_s": math.inf, "bracket": [hi, None], "n_evals": len(history),
-                        "history": history, "unstable_by": []}
+                        "history": history, "unstable_by": [], "probes_above": [],
+                        "stable_above": [], "los_after_clearing_s": None}
             hi = min(1.5 * hi, t_limit)
-    return {"cct_s": r.cct_s, "bracket": list(r.bracket), "n_evals": len(history),
-            "history": history,
-            "unstable_by": sorted({s for _, ok, s in history if not ok})}
+    lo, hi = r.bracket
+    n_bisect = len(history)
+    probes = [round(hi + k * probe_step, 6) for k in range(1, probes_above + 1)]
+    for tc in probes:
+        stable(tc)
+    return {"cct_s": r.cct_s, "bracket": [lo, hi], "n_evals": n_bisect,
+            "history": history[:n_bisect],
+            "unstable_by": sorted({h[2] for h in history if not h[1]}),
+            "los_after_clearing_s": seen[hi][3] - (t_on + hi),
+            "probes_above": [seen[tc] for tc in probes],
+            "stable_above": [tc for tc in probes if seen[tc][1]]}
 
 
 # ------------------------------------------------------------------ runner
