@@ -132,7 +132,7 @@ def cmd_cct(args) -> int:
 def cmd_paper(args) -> int:
     from .paper import run_paper
 
-    run_paper(args.out, progress=not args.quiet, damping=args.damping)
+    run_paper(args.out, progress=not args.quiet, damping=args.damping, analysis=args.analysis)
     return 0
 
 
@@ -203,6 +203,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--quiet", action="store_true")
     sp.add_argument("--damping", action="store_true",
                     help="also run the UPFC damping-control scenarios (ef_tef, ef_pod, pi_tef)")
+    sp.add_argument("--analysis", action="store_true",
+                    help="also run the robustness study (damping vs r and gains, CCTs) and "
+                         "append it to report.md (minutes)")
     sp.set_defaults(func=cmd_paper)
 
     sp = sub.add_parser("paper-analysis", help="robustness of the paper's claim: damping vs r "

@@ -258,8 +258,8 @@ def _clean(x: Any) -> Any:
 def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *,
               machines: str | None = None, dt: float = DT, tf: float = TF,
               scenarios: list[str] | None = None, workers: int | None = None,
-              check_dt: bool = True, figures: bool = True, damping: bool = False
-              ) -> dict[str, Any]:
+              check_dt: bool = True, figures: bool = True, damping: bool = False,
+              analysis: bool = False) -> dict[str, Any]:
     """Run the reproduction and write ``metrics.json``, ``NAME.csv``, figures, ``report.md``.
 
     ``machines``: ``"detailed"`` (default when available) or ``"classical"``; ``dt``: time
@@ -267,6 +267,9 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
     ``workers``: processes (default: the number of cores, at most the number of runs).
     ``damping``: also run the damping-control scenarios (:func:`.damping.run_damping`: writes
     ``damping_metrics.json`` and their figures, and appends their section to ``report.md``).
+    ``analysis``: also run the robustness study (:func:`.robustness.run_robustness`: damping
+    against the added resistance and the outer-loop gains, critical clearing times) and append
+    its ``robustness.md`` to ``report.md``.
     Returns the metrics dictionary (as written to ``metrics.json``).
     """
     out = os.fspath(out_dir)
@@ -318,4 +321,15 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
         from .damping import run_damping
 
         metrics["damping"] = run_damping(out, machines, dt=dt, tf=tf, workers=workers)
+    if analysis:
+        from .robustness import run_robustness
+
+        metrics["robustness"] = run_robustness(out, machines=machines, workers=workers,
+                                               progress=progress)
+        rep = os.path.join(out, "report.md")
+        with open(rep, encoding="utf-8") as fh:
+            text = fh.read()
+        with open(os.path.join(out, "robustness.md"), encoding="utf-8") as fh:
+            section = fh.read()
+        atomic_write_text(rep, lambda f: f.write(text.rstrip() + "\n\n" + section))
     return metrics
