@@ -162,3 +162,15 @@ def test_eigenvalue_predicts_the_simulated_mode():
     m = dominant_mode(matrix_pencil(res.t[sel], res["gen.G.delta"][sel]))
     assert m.freq_hz == pytest.approx(lam["freq_hz"], rel=0.02)
     assert m.damping_ratio == pytest.approx(lam["damping"], rel=0.02)
+
+
+def test_outputs_use_the_parameters_in_force():
+    """A generator trip sets status = 0: its power output is zero after the trip only."""
+    from vscdyn.sim import GeneratorTrip
+
+    b = built(D=2.0)
+    res = simulate(b, 1.0, [GeneratorTrip("G", t=0.5)], dt=0.01)
+    p = res["gen.G.p"]
+    assert p[0] == pytest.approx(80.0, rel=1e-9)  # 0.8 pu on 100 MVA before the trip
+    assert np.all(np.abs(p[res.t > 0.5 + 1e-9]) < 1e-9)  # the event time appears twice
+    assert np.all(np.abs(p[res.t < 0.5 - 1e-9] - 80.0) < 1e-6)

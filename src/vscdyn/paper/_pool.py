@@ -8,6 +8,7 @@ simulated time into ``shared[slot]`` as it goes; the parent polls those slots to
 from __future__ import annotations
 
 import os
+import sys
 import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, wait
@@ -83,7 +84,7 @@ class _Progress:
         self.done: dict[int, float] = {}
         self.bar = None
         self.t0 = time.perf_counter()
-        if enabled:
+        if enabled and sys.stderr.isatty():  # a bar on a terminal; plain lines in logs
             try:
                 from tqdm import tqdm
 
@@ -95,9 +96,8 @@ class _Progress:
 
     def update(self, k: int, t: float) -> None:
         self.done[k] = max(self.done.get(k, 0.0), float(t))
-        if self.bar is not None:
-            self.bar.n = round(sum(self.done.values()), 3)
-            self.bar.refresh()
+        if self.bar is not None:  # update() redraws at most every mininterval (0.1 s)
+            self.bar.update(round(sum(self.done.values()), 3) - self.bar.n)
 
     def finish_job(self, k: int, name: str, res: dict[str, Any]) -> None:
         if not self.enabled:

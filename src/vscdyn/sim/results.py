@@ -26,6 +26,8 @@ class Results:
     status: str = "completed"  # or "loss_of_synchronism", "failed"
     message: str = ""
     stats: dict[str, Any] = field(default_factory=dict)
+    #: ``(first sample, parameters of every block)`` from each parameter-changing event on
+    segments: list[tuple[int, list[dict[str, np.ndarray]]]] = field(default_factory=list)
     _series: dict[str, np.ndarray] | None = None
 
     # ----------------------------------------------------------------- access
@@ -38,11 +40,24 @@ class Results:
         for k, b in enumerate(sys.bus_names):
             s[f"bus.{b}.v"] = np.abs(V[:, k])
             s[f"bus.{b}.angle"] = np.angle(V[:, k])
-        for blk in sys.blocks:
+        segs = self.segments or [(0, None)]
+        bounds = [i0 for i0, _ in segs] + [len(self.t)]
+        for j, blk in enumerate(sys.blocks):
             m = blk.model
-            out = m.outputs(sys.local_trajectory(blk, self.Z))
-            for q, arr in out.items():
-                arr = np.asarray(arr)
+            current = {k: v.copy() for k, v in m.p.as_dict().items()}
+            parts: dict[str, list[np.ndarray]] = {}
+            for k, (i0, snap) in enumerate(segs):
+                if snap is not None:
+                    for name, val in snap[j].items():
+                        getattr(m.p, name)[:] = val
+                out = m.outputs(sys.local_trajectory(blk, self.Z[i0:bounds[k + 1]]))
+                for q, arr in out.items():
+                    parts.setdefault(q, []).append(np.asarray(arr, dtype=float).reshape(
+                        bounds[k + 1] - i0, m.n))
+            for name, val in current.items():
+                getattr(m.p, name)[:] = val
+            for q, arrs in parts.items():
+                arr = np.concatenate(arrs, axis=0)
                 for i, n in enumerate(m.names):
                     s[f"{m.kind}.{n}.{q}"] = arr[:, i]
         self._series = s

@@ -246,6 +246,7 @@ def _run(built, sysm, net, events, tf, ctl, integrator, tol, sync_limit_deg, pro
     t = 0.0
     ts, zs = [t], [z.copy()]
     log: list[str] = []
+    segments = [(0, _snapshot(sysm))]
     status, message = "completed", ""
     delta_idx, names_sync, fixed_angles = _sync_indices(sysm)
     lim = np.deg2rad(sync_limit_deg)
@@ -261,6 +262,8 @@ def _run(built, sysm, net, events, tf, ctl, integrator, tol, sync_limit_deg, pro
                 z = solve_algebraic(sysm, z, t)
                 integ.reset()
                 ctl.after_event()
+                if any(isinstance(ev, SetpointStep | GeneratorTrip) for ev in acts[te]):
+                    segments.append((len(ts), _snapshot(sysm)))  # parameters change here
                 ts.append(t)
                 zs.append(z.copy())
             t_next = min(t + ctl.h, tf)
@@ -309,16 +312,21 @@ def _run(built, sysm, net, events, tf, ctl, integrator, tol, sync_limit_deg, pro
                 progress(t)
     except SimulationError as exc:
         status, message = "failed", str(exc)
-        res = Results(np.array(ts), np.array(zs), sysm, status, message)
+        res = Results(np.array(ts), np.array(zs), sysm, status, message, segments=segments)
         _ = res.names  # outputs are computed now, with this run's parameters
         exc.results = res  # type: ignore[attr-defined]
         raise
     stats = integ.counters.as_dict()
     stats["wall_s"] = time.perf_counter() - wall
     stats["events"] = log
-    res = Results(np.array(ts), np.array(zs), sysm, status, message, stats)
+    res = Results(np.array(ts), np.array(zs), sysm, status, message, stats, segments=segments)
     _ = res.names  # outputs computed now, with this run's parameters (events change them)
     return res
+
+
+def _snapshot(sysm) -> list[dict[str, np.ndarray]]:
+    """Copies of every model's parameters (outputs are evaluated with the values in force)."""
+    return [{k: v.copy() for k, v in b.model.p.as_dict().items()} for b in sysm.blocks]
 
 
 def _sync_indices(sysm) -> tuple[np.ndarray, list[str], np.ndarray]:
