@@ -1,0 +1,57 @@
+"""Events as data: line trip and reclose, against the closed-form equilibria of a SMIB."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from vscdyn.case.data import PV, SLACK, Branch, Bus, Case, DynRecord, Generator
+from vscdyn.errors import CaseError
+from vscdyn.sim import Fault, LineTrip, simulate
+from vscdyn.sim.build import build, make_models
+
+P, X, XD1 = 0.8, 0.6, 0.3  # two parallel lines of reactance X
+
+
+def two_line_smib():
+    c = Case("smib2", buses=[Bus("1", PV), Bus("2", SLACK)],
+             generators=[Generator("G", "1", p_mw=100 * P, mbase=100, x_source=XD1),
+                         Generator("INF", "2")],
+             branches=[Branch("La", "1", "2", x=X), Branch("Lb", "1", "2", x=X)],
+             dynamics=[DynRecord("GENCLS", "G", {"H": 3.0, "D": 40.0}),
+                       DynRecord("INFBUS", "INF")])
+    th = np.arcsin(P * X / 2)
+    V = np.array([np.exp(1j * th), 1.0 + 0j])
+    i = (V[0] - V[1]) / (1j * X / 2)
+    s1, s2 = V[0] * np.conj(i), -V[1] * np.conj(i)
+    pf = SimpleNamespace(V=V, p_mw={"G": 100 * s1.real, "INF": 100 * s2.real},
+                         q_mvar={"G": 100 * s1.imag, "INF": 100 * s2.imag})
+    return c, pf
+
+
+def test_line_trip_moves_to_the_post_trip_equilibrium_and_reclose_restores():
+    c, pf = two_line_smib()
+    b = build(c, pf, make_models(c))
+    d0 = b.z0[b.system.index["gen.G.delta"]]
+    vt = pf.V[0]
+    E = abs(vt + 1j * XD1 * np.conj(complex(pf.p_mw["G"], pf.q_mvar["G"]) / 100 / vt))
+    d_trip = np.arcsin(P * (XD1 + X) / E)  # one line left: P = E V sin(d) / (x'd + X)
+    res = simulate(b, 20.0, [LineTrip("Lb", t=1.0, t_reclose=10.0)], dt=0.01)
+    d = res["gen.G.delta"]
+    before_reclose = (res.t > 9.0) & (res.t < 10.0 - 1e-9)
+    assert d[before_reclose] == pytest.approx(d_trip, abs=1e-4)
+    assert d[-1] == pytest.approx(d0, abs=1e-4)
+    assert "tripped" in res.stats["events"][0] and "reclosed" in res.stats["events"][1]
+
+
+def test_event_errors_name_the_element():
+    c, pf = two_line_smib()
+    b = build(c, pf, make_models(c))
+    with pytest.raises(CaseError, match="unknown branch 'Lc'"):
+        simulate(b, 1.0, [LineTrip("Lc", t=0.5)])
+    with pytest.raises(CaseError, match="t_off 0.4 <= t_on 0.5"):
+        simulate(b, 1.0, [Fault("1", 0.5, 0.4)])
+    with pytest.raises(CaseError, match="outside"):
+        simulate(b, 1.0, [Fault("1", 0.5, 2.0)])
