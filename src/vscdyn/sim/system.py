@@ -141,6 +141,12 @@ class System:
                 continue
             b.frozen = None
             u = z[b.gidx]
+            near = [(u[k] >= hi - 1e-6 * np.maximum(1.0, np.abs(hi)))
+                    | (u[k] <= lo + 1e-6 * np.maximum(1.0, np.abs(lo)))
+                    for k, lo, hi in b.nw_rows]
+            if not any(m.any() for m in near):  # all strictly inside: nothing is held
+                b.frozen = [np.zeros(u.shape[1], dtype=bool) for _ in b.nw_rows]
+                continue
             R = np.zeros_like(u)
             for name, val in b.model.residual(VarView(u, b.pos), t).items():
                 R[b.pos[name]] = val
