@@ -90,16 +90,18 @@ def test_first_negative_swing_starts_at_clearing_crossing():
 
 
 def test_first_negative_swing_already_below_at_clearing():
-    """d(0) < 0: the excursion starts at t_off (documented choice)."""
+    """d(0) < 0 at clearing is the tail of the fault-on dip: the first swing is the lobe that
+    starts at the next downward crossing of p0 (PAPER_CASE.md: from the first downward
+    crossing after clearing to the next upward crossing)."""
     phi = 0.5
     t, p = record(lambda tau: -A * np.exp(-SIG * tau) * np.sin(W * tau + phi))
     res = first_negative_swing(t, p, T_ON, T_OFF)
-    tau_min = (math.atan(W / SIG) - phi) / W
+    tau_min = (2 * math.pi + math.atan(W / SIG) - phi) / W
     depth = A * math.exp(-SIG * tau_min) * W / math.hypot(SIG, W)
-    assert res.t_start == T_OFF
+    assert res.t_start == pytest.approx(T_OFF + (2 * math.pi - phi) / W, abs=1e-6)
     assert res.depth_mw == pytest.approx(depth, rel=1e-7)
     assert res.t_min == pytest.approx(T_OFF + tau_min, abs=1e-6)
-    assert res.t_end == pytest.approx(T_OFF + (math.pi - phi) / W, abs=1e-6)
+    assert res.t_end == pytest.approx(T_OFF + (3 * math.pi - phi) / W, abs=1e-6)
 
 
 def test_first_negative_swing_after_a_positive_swing():

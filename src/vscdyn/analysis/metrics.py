@@ -7,9 +7,10 @@ All functions are pure functions of arrays ``(t, p)`` and the fault times ``t_on
   of the last ``n_avg`` such samples).
 * ``fault_dip``: :math:`p_0 - \min_{t_{on} \le t < t_{off}} p(t)`.
 * ``first_negative_swing``: the first excursion of ``d`` below zero after clearing, from
-  its first downward zero crossing at or after ``t_off`` to the next upward crossing.  If
-  ``p`` is already below ``p_0`` at clearing, the excursion starts at ``t_off`` (the part
-  of the dip that began during the fault counts as the first swing).  Depth
+  its first downward zero crossing at or after ``t_off`` to the next upward crossing
+  (PAPER_CASE.md).  If ``p`` is still below ``p_0`` at clearing, that part is the tail of
+  the fault-on dip, not a swing (it began with no downward crossing): the first swing is
+  the one that starts at the next downward crossing.  Depth
   :math:`-\min d` [MW, positive] and the time of the minimum (refined by a parabola
   through the three samples around the discrete minimum).
 * ``settling_time``: :math:`T_s = t^* - t_{on}` with ``t*`` the last time at which
@@ -177,14 +178,11 @@ def first_negative_swing(
     while first + 1 < ta.size and ta[first + 1] == ta[first]:
         first += 1
     tt, d = ta[first:], pa[first:] - ref
-    if d[0] < 0.0:
-        start, t_start = 0, float(tt[0])
-    else:
-        down = np.flatnonzero((d[:-1] >= 0.0) & (d[1:] < 0.0))
-        if down.size == 0:
-            return SwingExcursion(0.0, None, None, None)
-        start = int(down[0]) + 1
-        t_start = _crossing(tt, d, start - 1)
+    down = np.flatnonzero((d[:-1] >= 0.0) & (d[1:] < 0.0))
+    if down.size == 0:
+        return SwingExcursion(0.0, None, None, None)
+    start = int(down[0]) + 1
+    t_start = _crossing(tt, d, start - 1)
     up = np.flatnonzero(d[start:] >= 0.0)
     stop = start + int(up[0]) if up.size else d.size  # first index back at/above p0
     t_end = _crossing(tt, d, stop - 1) if up.size else None
