@@ -186,7 +186,10 @@ def write_report(out_dir: str, m: dict[str, Any]) -> str:
         "(PAPER_CASE.md, MODELS.md section 6). A line whose power is held constant no longer "
         "carries the machines' swing power, which removes synchronising and damping power from "
         "the electromechanical modes; PAPER_CASE.md's linearisation with classical machines "
-        "predicts exactly this (the swing eigenvalues move to the right). The added "
+        "predicts exactly this (the swing eigenvalues move to the right). Holding L4's power "
+        "during the first swing can make that swing shallower (the first-negative-swing rows "
+        "above), while the lost damping shows in the following swings and the settling time. "
+        "The added "
         "dissipation r of eq. (16) acts on the converter's current errors, i.e. on "
         "millisecond dynamics, and changes the swings little. What we find:",
         "",
@@ -194,7 +197,7 @@ def write_report(out_dir: str, m: dict[str, Any]) -> str:
         "",
         "The paper's data (its ref. [14]) are not published (erratum E6); our case is the WSCC "
         "9-bus system mapped onto the published facts, so a quantitative match is not "
-        "expected, but the sign of the effect is a property of constant-power control.",
+        "expected, but the loss of damping is a property of constant-power control.",
         "",
         "## Metrics per scenario",
         "",
