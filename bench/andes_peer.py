@@ -16,7 +16,8 @@ Prints one JSON object on stdout (all ANDES logging goes to stderr), e.g.::
 What is timed: only ``TDS.run()`` (ANDES' dynamic initialisation from the
 power flow, a few ms, plus the integration loop from t = 0 to tf), measured
 with ``time.perf_counter``. Import, file parsing, ``System.setup`` and the
-power flow are excluded and reported separately.  ANDES generates and caches its numerical code on first use, so by
+power flow are excluded and reported separately.  ANDES generates and caches its
+numerical code on first use, so by
 default one untimed warm-up simulation of the same case (tf = 0.1 s) is run
 first in the same process.  With ``--repeat N`` the case is re-loaded N times
 and each TDS is timed; ``tds_wall_s`` is the minimum.
@@ -132,7 +133,8 @@ def run_peer(raw, dyr, tf, tstep, fault_bus=None, t_on=1.0, t_off=1.1, rf=None, 
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description='Time an ANDES TDS run (peer side of the vscdyn bench).')
+    ap = argparse.ArgumentParser(
+        description='Time an ANDES TDS run (peer side of the vscdyn bench).')
     ap.add_argument('--raw', required=True)
     ap.add_argument('--dyr', required=True)
     ap.add_argument('--tf', type=float, required=True, help='end time [s]')
@@ -140,8 +142,10 @@ def main(argv=None):
     ap.add_argument('--fault-bus', type=int, default=None, help='bus number for a 3-phase fault')
     ap.add_argument('--t-on', type=float, default=1.0)
     ap.add_argument('--t-off', type=float, default=1.1)
-    ap.add_argument('--rf', type=float, default=None, help='fault resistance pu(sys); ANDES default 0')
-    ap.add_argument('--xf', type=float, default=None, help='fault reactance pu(sys); ANDES default 1e-4')
+    ap.add_argument('--rf', type=float, default=None,
+                    help='fault resistance pu(sys); ANDES default 0')
+    ap.add_argument('--xf', type=float, default=None,
+                    help='fault reactance pu(sys); ANDES default 1e-4')
     ap.add_argument('--tol', type=float, default=None, help='Newton tolerance; ANDES default 1e-4')
     ap.add_argument('--repeat', type=int, default=1)
     ap.add_argument('--no-warmup', action='store_true')
@@ -157,7 +161,8 @@ def main(argv=None):
     # ANDES may print progress to stdout; keep stdout clean for the JSON line.
     with contextlib.redirect_stdout(sys.stderr):
         try:
-            res = run_peer(os.path.abspath(args.raw), os.path.abspath(args.dyr), args.tf, args.tstep,
+            res = run_peer(os.path.abspath(args.raw), os.path.abspath(args.dyr), args.tf,
+                           args.tstep,
                            fault_bus=args.fault_bus, t_on=args.t_on, t_off=args.t_off,
                            rf=args.rf, xf=args.xf, tol=args.tol, repeat=args.repeat,
                            warmup=not args.no_warmup, criteria=args.criteria)

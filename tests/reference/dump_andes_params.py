@@ -15,9 +15,8 @@ make_andes_refs.py.
 import os
 import sys
 
-import numpy as np
-
 import andes
+import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from make_andes_refs import CASES, OUT, build, machine_id  # noqa: E402
@@ -40,7 +39,7 @@ def dump(case):
     lines = [f'# ANDES {andes.__version__} parameter values for `{case}`', '',
              f'raw: `{CASES[case]["raw"]}`, dyr: `{CASES[case]["dyr"]}` (paths under tests/data).',
              'Each cell is `value read from the files` and, if ANDES rescales it to the',
-             'system base, `-> value used`. Sbase = %g MVA.' % ss.config.mva, '']
+             f'system base, `-> value used`. Sbase = {ss.config.mva:g} MVA.', '']
     for name, mdl in ss.models.items():
         if mdl.n == 0 or name in SKIP or not mdl.flags.tds:
             continue

@@ -32,9 +32,8 @@ import shlex
 import sys
 import time
 
-import numpy as np
-
 import andes
+import numpy as np
 import scipy
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -347,7 +346,8 @@ def tds_case(case, check=True):
             tds_wall_time_s=wall,
         ),
         output=dict(
-            grid=f"uniform {c.get('out_dt', OUT_DT):.6g} s plus the first ANDES point after each event "
+            grid=f"uniform {c.get('out_dt', OUT_DT):.6g} s plus the first ANDES point after "
+                 "each event "
                  "(t_event + 1e-4 s); values linearly interpolated between ANDES steps. "
                  "At t = t_event exactly the row holds the pre-switch value.",
             units=dict(delta='rad, network (synchronous, nominal-frequency) frame, '
