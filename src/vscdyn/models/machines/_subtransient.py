@@ -39,6 +39,32 @@ COMMON_PARAMS = (
     Param("vf0", 1.0, description="initial field voltage (set by init)"),
 )
 
+#: the rotor and saturation data of the PSS/E machine models, by name; each model takes the
+#: ones its CON list has (:func:`machine_params`)
+_DATA = {p.name: p for p in (
+    Param("Td10", unit="s", description="d-axis transient open-circuit time constant T'do",
+          positive=True),
+    Param("Td20", unit="s", description="d-axis subtransient time constant T''do",
+          positive=True),
+    Param("Tq10", unit="s", description="q-axis transient time constant T'qo", positive=True),
+    Param("Tq20", unit="s", description="q-axis subtransient time constant T''qo",
+          positive=True),
+    Param("xd", description="d-axis synchronous reactance", positive=True),
+    Param("xq", description="q-axis synchronous reactance", positive=True),
+    Param("xd1", description="d-axis transient reactance x'd", positive=True),
+    Param("xq1", description="q-axis transient reactance x'q", positive=True),
+    Param("xd2", description="subtransient reactance x''d = x''q", positive=True),
+    Param("xl", 0.0, description="stator leakage reactance", nonnegative=True),
+    Param("S10", 0.0, unit="-", description="saturation factor S(1.0)", nonnegative=True),
+    Param("S12", 0.0, unit="-", description="saturation factor S(1.2)", nonnegative=True),
+)}
+
+
+def machine_params(dyr_params: tuple[str, ...]) -> tuple[Param, ...]:
+    """:data:`COMMON_PARAMS` plus the rotor data named in a model's CON list."""
+    common = {p.name for p in COMMON_PARAMS}
+    return COMMON_PARAMS + tuple(_DATA[n] for n in dyr_params if n not in common)
+
 
 class SubtransientMachine(Model):
     """Base class; subclasses define the rotor fluxes (see the module docstring)."""

@@ -28,8 +28,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..base import Param, VarView, register
-from ._subtransient import COMMON_PARAMS, SubtransientMachine
+from ..base import VarView, register
+from ._subtransient import SubtransientMachine, machine_params
 from .saturation import quad_sat_coeffs, quad_sat_times_x
 
 
@@ -40,21 +40,7 @@ class GENSAL(SubtransientMachine):
     algebs = ("tm", "vf", "te")
     dyr_params: ClassVar[tuple[str, ...]] = (
         "Td10", "Td20", "Tq20", "H", "D", "xd", "xq", "xd1", "xd2", "xl", "S10", "S12")
-    params = COMMON_PARAMS + (
-        Param("Td10", unit="s", description="d-axis transient open-circuit time constant T'do",
-              positive=True),
-        Param("Td20", unit="s", description="d-axis subtransient time constant T''do",
-              positive=True),
-        Param("Tq20", unit="s", description="q-axis subtransient time constant T''qo",
-              positive=True),
-        Param("xd", description="d-axis synchronous reactance", positive=True),
-        Param("xq", description="q-axis synchronous reactance", positive=True),
-        Param("xd1", description="d-axis transient reactance x'd", positive=True),
-        Param("xd2", description="subtransient reactance x''d = x''q", positive=True),
-        Param("xl", 0.0, description="stator leakage reactance", nonnegative=True),
-        Param("S10", 0.0, unit="-", description="saturation factor S(1.0)", nonnegative=True),
-        Param("S12", 0.0, unit="-", description="saturation factor S(1.2)", nonnegative=True),
-    )
+    params = machine_params(dyr_params)
 
     def check(self) -> None:
         p = self.p
