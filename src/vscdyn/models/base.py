@@ -174,6 +174,18 @@ class Model:
         return f"{self.kind}.{self.names[i]}.{var}"
 
     # helpers for models
+    def check_initial_limit(self, what: str, x: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                            advice: str) -> None:
+        """Raise InitializationError if an initial value ``x`` is outside ``[lo, hi]``."""
+        bad = (x < lo - 1e-9) | (x > hi + 1e-9)
+        if bad.any():
+            from ..errors import InitializationError
+
+            k = int(np.flatnonzero(bad)[0])
+            raise InitializationError(
+                f"{self.name} {self.names[k]}: the initial {what} = {x[k]:.6g} is outside its "
+                f"limits [{lo[k]:.6g}, {hi[k]:.6g}]{advice}")
+
     def fail(self, i: int | np.ndarray, message: str) -> CaseError:
         if isinstance(i, np.ndarray):
             idx = np.flatnonzero(i)

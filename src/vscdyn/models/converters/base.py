@@ -47,6 +47,13 @@ NAN = float("nan")
 _GAIN_PARAMS = ("a_i", "kp_i", "ki_i", "kp_d", "ki_d", "kp_q", "ki_q", "kp_pll", "ki_pll")
 
 #: parameters of the control slots, shared by the converter models
+#: the DC side shared by the single-converter devices (shunt VSC, STATCOM, SSSC)
+DC_LINK_PARAMS: tuple[Param, ...] = (
+    Param("H_dc", 0.005, unit="s", description="DC capacitor C V_dcn^2 / (2 S_b)"),
+    Param("R_dc", 100.0, description="DC loss resistance"),
+    Param("g_load", 0.0, description="DC load conductance", nonnegative=True),
+)
+
 CONTROL_PARAMS: tuple[Param, ...] = (
     Param("u_max", 1.0, description="modulation limit |u| <= u_max (linear PWM range)",
           positive=True),

@@ -34,7 +34,7 @@ import numpy as np
 from ...control.outer import OuterLoop
 from ...errors import InitializationError
 from ..base import InitContext, Param, VarView, register
-from .base import CONTROL_PARAMS, ConverterModel
+from .base import CONTROL_PARAMS, DC_LINK_PARAMS, ConverterModel
 from .branch import (
     branch_rhs,
     dc_current,
@@ -50,9 +50,7 @@ SERIES_PARAMS: tuple[Param, ...] = (
     Param("R", 0.0033, description="series transformer resistance (system base)",
           nonnegative=True),
     Param("X", 0.10, description="series transformer reactance (system base)"),
-    Param("H_dc", 0.005, unit="s", description="DC capacitor C V_dcn^2 / (2 S_b)"),
-    Param("R_dc", 100.0, description="DC loss resistance"),
-    Param("g_load", 0.0, description="DC load conductance", nonnegative=True),
+    *DC_LINK_PARAMS,
     Param("i_ext", 0.0, description="DC current injected into the link"),
     Param("p0", 0.0, description="initial active power into the line at node j (power flow)"),
     Param("q0", 0.0, description="initial reactive power into the line at node j"),

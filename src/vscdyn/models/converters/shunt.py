@@ -33,7 +33,7 @@ import numpy as np
 
 from ...errors import InitializationError
 from ..base import InitContext, Param, VarView, register
-from .base import CONTROL_PARAMS, ConverterModel
+from .base import CONTROL_PARAMS, DC_LINK_PARAMS, ConverterModel
 from .branch import (
     branch_rhs,
     dc_current,
@@ -49,9 +49,7 @@ SHUNT_PARAMS: tuple[Param, ...] = (
     Param("R", 0.005, description="coupling transformer resistance (system base)",
           nonnegative=True),
     Param("X", 0.15, description="coupling transformer reactance (system base)"),
-    Param("H_dc", 0.005, unit="s", description="DC capacitor C V_dcn^2 / (2 S_b)"),
-    Param("R_dc", 100.0, description="DC loss resistance"),
-    Param("g_load", 0.0, description="DC load conductance", nonnegative=True),
+    *DC_LINK_PARAMS,
     Param("i_ext", 0.0, description="DC current injected into the link (a load is negative)"),
     Param("q0", 0.0, description="initial reactive power drawn from the bus (power flow)"),
     Param("kff", 0.0, unit="-", description="DC-power feed-forward into i_d* (0 or 1)"),

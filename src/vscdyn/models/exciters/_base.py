@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...errors import InitializationError
 from ..base import Model, Param, VarView
 
 BASE_LINKS = ("vf", "vr", "vi", "omega")
@@ -42,10 +41,5 @@ class ExciterBase(Model):
 
     def check_limit(self, what: str, x: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> None:
         """Raise InitializationError if the initial value ``x`` is outside ``[lo, hi]``."""
-        bad = (x < lo - 1e-9) | (x > hi + 1e-9)
-        if bad.any():
-            k = int(np.flatnonzero(bad)[0])
-            raise InitializationError(
-                f"{self.name} {self.names[k]}: the initial {what} = {x[k]:.6g} is outside its "
-                f"limits [{lo[k]:.6g}, {hi[k]:.6g}]; the exciter cannot hold the power-flow "
-                "voltage (check the limits or the generator's reactive power)")
+        self.check_initial_limit(what, x, lo, hi, "; the exciter cannot hold the power-flow "
+                                 "voltage (check the limits or the generator's reactive power)")

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...errors import InitializationError
 from ..base import Model, Param
 
 BASE_LINKS = ("tm", "omega")
@@ -32,10 +31,5 @@ class GovernorBase(Model):
 
     def check_limit(self, what: str, x: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> None:
         """Raise InitializationError if the initial value ``x`` is outside ``[lo, hi]``."""
-        bad = (x < lo - 1e-9) | (x > hi + 1e-9)
-        if bad.any():
-            k = int(np.flatnonzero(bad)[0])
-            raise InitializationError(
-                f"{self.name} {self.names[k]}: the initial {what} = {x[k]:.6g} is outside its "
-                f"limits [{lo[k]:.6g}, {hi[k]:.6g}] (pu on the machine base); the turbine "
-                "cannot deliver the power-flow output")
+        self.check_initial_limit(what, x, lo, hi, " (pu on the machine base); the turbine "
+                                 "cannot deliver the power-flow output")
