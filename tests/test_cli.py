@@ -83,3 +83,24 @@ def test_eig_json(capsys):
     assert all({"real", "imag", "freq_hz", "damping", "participation"} <= set(m) for m in modes)
     em = [m for m in modes if m["imag"] > 0 and 0.1 < m["freq_hz"] < 3]
     assert len(em) == 3  # one inter-area and two local modes in the two-area system
+
+
+def test_paper_options_reach_the_run(tmp_path):
+    """--machines, --dt, --scenarios and --no-dt-check are what metrics.json records."""
+    out = tmp_path / "p"
+    rc = main(["paper", "--scenarios", "no_upfc", "--machines", "classical", "--dt", "0.02",
+               "--no-dt-check", "--workers", "1", "--quiet", "--out", str(out)])
+    assert rc == 0
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["machines"] == "classical"
+    assert m["settings"]["dt_s"] == 0.02
+    assert list(m["scenarios"]) == ["no_upfc"]
+    assert "dt_check" not in m
+    assert (out / "no_upfc.csv").exists() and not (out / "ef.csv").exists()
+
+
+def test_paper_unknown_scenario_is_a_clear_error(tmp_path, capsys):
+    rc = main(["paper", "--scenarios", "no_upfc,bogus", "--out", str(tmp_path / "p")])
+    assert rc == 2
+    err = capsys.readouterr().err
+    assert "unknown scenario 'bogus'" in err and "no_upfc, ef" in err

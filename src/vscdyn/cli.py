@@ -4,7 +4,7 @@
     vscdyn sim CASE [--dyr FILE] --tf 20 [--dt 0.01] [--fault BUS,T_ON,T_OFF[,R,X]] --out out.csv
     vscdyn eig CASE [--dyr FILE] [--json]
     vscdyn cct CASE --fault-bus B [--tol 1e-3] [--json]
-    vscdyn paper [--out DIR]
+    vscdyn paper [--out DIR] [--machines M] [--dt S] [--scenarios A,B] [--workers N] [--damping]
     vscdyn paper-analysis --out DIR [--machines M] [--workers N]
     vscdyn vsc-compare --out DIR
     vscdyn sweep SPEC.toml --out DIR [--workers N | --scheduler ADDR]
@@ -132,7 +132,10 @@ def cmd_cct(args) -> int:
 def cmd_paper(args) -> int:
     from .paper import run_paper
 
-    run_paper(args.out, progress=not args.quiet, damping=args.damping, analysis=args.analysis)
+    scen = [x.strip() for x in args.scenarios.split(",") if x.strip()] if args.scenarios else None
+    run_paper(args.out, progress=not args.quiet, machines=args.machines, dt=args.dt,
+              scenarios=scen, workers=args.workers, check_dt=not args.no_dt_check,
+              damping=args.damping, analysis=args.analysis)
     return 0
 
 
@@ -206,6 +209,15 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--analysis", action="store_true",
                     help="also run the robustness study (damping vs r and gains, CCTs) and "
                          "append it to report.md (minutes)")
+    sp.add_argument("--machines", choices=("classical", "detailed"), default=None,
+                    help="machine models (default: detailed)")
+    sp.add_argument("--dt", type=float, default=0.01, help="time step (s, default 0.01)")
+    sp.add_argument("--scenarios", default=None, metavar="A,B,...",
+                    help="a subset of no_upfc,ef,ef_base,r0,pi (default: all five)")
+    sp.add_argument("--workers", type=int, default=None,
+                    help="processes (default: the number of cores)")
+    sp.add_argument("--no-dt-check", action="store_true",
+                    help="skip the half-step accuracy run of ef")
     sp.set_defaults(func=cmd_paper)
 
     sp = sub.add_parser("paper-analysis", help="robustness of the paper's claim: damping vs r "

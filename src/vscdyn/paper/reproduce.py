@@ -22,6 +22,7 @@ import numpy as np
 
 from ..analysis.errors import AnalysisError
 from ..analysis.metrics import reduction_pct, swing_metrics
+from ..errors import CaseError
 from ..network.ybus import branch_admittances
 from ..sim.results import Results, atomic_write_text
 from ..sim.simulate import simulate
@@ -278,7 +279,9 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
     names = list(scenarios or SCENARIOS)
     for n in names:
         if n not in SCENARIOS:
-            raise ValueError(f"unknown scenario {n!r}; scenarios: {', '.join(SCENARIOS)}")
+            raise CaseError(f"unknown scenario {n!r}; scenarios: {', '.join(SCENARIOS)}")
+    if not (dt > 0 and tf > 0):
+        raise CaseError(f"the time step and the end time must be positive (dt={dt}, tf={tf})")
     jobs: list[tuple[str, float, str | None]] = [(n, dt, out) for n in names]
     check_name = "ef" if "ef" in names else names[0]
     if check_dt:  # the half-step run costs most: first, so that it does not run alone at the end
