@@ -80,10 +80,10 @@ def test_energy_damping_shortens_settling_and_speeds_energy_decay(runs):
     base, tef = runs["no_upfc"], runs["ef_tef"]
     for g in GENS:
         # without the UPFC G1's mode is barely damped (eigenvalue -0.03 /s): not settled in
-        # 12 s; with the controller both settle (about 9.9 s and 8.7 s measured)
+        # 12 s; with the controller (K_p = 0.5) both settle (10.3 s and 8.8 s measured)
         assert tef[g]["settling_time_s"] < 11.0
         assert tef[g]["settling_time_s"] < base[g]["settling_time_s"]
-    # the system energy decays about 5 times faster (0.49 /s against 0.10 /s measured)
+    # the system energy decays about 5 times faster (0.46 /s against 0.08 /s measured)
     assert tef["energy"]["decay_rate_per_s"] > 3.0 * base["energy"]["decay_rate_per_s"]
     assert tef["v_inj_max"] <= 0.2 + 1e-9  # within the series injection limit
 
@@ -95,8 +95,8 @@ def test_first_negative_swings_against_the_paper(runs):
     print("first negative swing reductions with ef_tef (paper: G1 58 %, G2 60 %):", red)
     # first swing as PAPER_CASE.md defines it (from the first downward crossing of p0 after
     # clearing): holding L4's power makes G1's first swing shallower (160.7 MW without the
-    # UPFC, 95.4 with `ef`, 103.7 with `ef_tef` measured: the damping signal gives a little of
-    # it back); G2's is hardly changed by a UPFC in L4
+    # UPFC, 95.4 with `ef`, 91.9 with `ef_tef` measured); G2's is hardly changed by a UPFC in
+    # L4 (89.4, 88.3, 94.3 MW: test_the_g2_mode_is_out_of_reach_from_l4 says why)
     assert tef["G1"]["first_negative_swing_mw"] < base["G1"]["first_negative_swing_mw"]
     assert ef["G1"]["first_negative_swing_mw"] < base["G1"]["first_negative_swing_mw"]
     assert all(math.isfinite(r) for r in red.values())
@@ -117,3 +117,33 @@ def test_matrix_pencil_agrees_with_eigenvalues_in_paper3m():
         est = min(modes, key=lambda x: abs(x.freq_hz - lam["freq_hz"]))
         assert est.damping_ratio == pytest.approx(lam["damping"], rel=0.02), g
         assert est.freq_hz == pytest.approx(lam["freq_hz"], rel=0.02), g
+
+
+def test_tuning_rule_picks_the_documented_gain():
+    """The eigenvalue sweep of the TEF gain (detailed machines): the G1 mode's damping rises
+    to an optimum and falls again, and the knee rule gives the gain TEF_PARAMS uses."""
+    tun = D.tune_tef("detailed", swings=False)
+    z = [e["modes"]["G1"]["damping_ratio"] for e in tun["eigen"]]
+    k_max = int(np.argmax(z))
+    assert 0 < k_max < len(z) - 1  # an interior optimum (at K_p = 1.0, 0.151, measured)
+    assert z[0] < 0  # without the damping signal the UPFC leaves the G1 mode unstable
+    assert tun["chosen"] == D.TEF_PARAMS["K_p"]
+    assert tun["zeta_chosen"] >= D.KNEE * max(z)
+
+
+def test_choose_gain_on_a_known_curve():
+    gains = [4.0, 0.0, 1.0, 0.5, 2.0]  # unsorted on purpose
+    zeta = [0.2, -0.1, 1.0, 0.95, 0.5]
+    assert gains[D.choose_gain(gains, zeta, knee=0.9)] == 0.5
+    assert gains[D.choose_gain(gains, zeta, knee=0.99)] == 1.0
+
+
+def test_the_g2_mode_is_out_of_reach_from_l4():
+    """The mode sensitivities to a small damping gain: G1's mode moves, G2's does not (TEF:
+    1.53 against 0.0025 /s per unit gain, POD: 0.89 against 0.022, measured), which is why
+    no controller on L4 reaches the paper's 60 % for G2 (report.md)."""
+    r = D.mode_residues("detailed")
+    for ctrl, share in (("TEF", 0.01), ("POD", 0.05)):
+        assert r[ctrl]["G2"]["abs"] < share * r[ctrl]["G1"]["abs"], ctrl
+    # TEF adds damping to the G1 mode: its residue points into the left half plane
+    assert r["TEF"]["G1"]["real"] < 0

@@ -60,10 +60,15 @@ UPFC_FAR = "6"  # L4's far end
 POD_LINE = {"bus": UPFC_BUS, "node": "8", "r": 0.0119, "x": 0.1008}
 TARGET = f"upfc.{UPFC_NAME}"
 
-#: TEF: gain from the eigenvalue sweep (G1 mode damping ratio at its maximum, detailed and
-#: classical machines alike, see :func:`eigen_sweep`); limits well inside the UPFC's rating
-TEF_PARAMS: dict[str, float] = {"K_p": 1.0, "K_q": 0.0, "T_w": 0.05, "T_v": 0.05,
+#: TEF: the gain :func:`tune_tef` chooses (detailed machines): the smallest gain of the sweep
+#: whose G1-mode damping ratio is within 10 % of the sweep's maximum (0.140 at K_p = 0.5 against
+#: 0.151 at 1.0). Past that knee the damping hardly rises while the first swing of G1 deepens
+#: (the modulation adds to the machine's electrical power: 42.8 % reduction at 0.5, 35.5 % at
+#: 1.0, measured). Limits well inside the UPFC's rating.
+TEF_PARAMS: dict[str, float] = {"K_p": 0.5, "K_q": 0.0, "T_w": 0.05, "T_v": 0.05,
                                 "dp_max": 0.5, "dq_max": 0.3}
+#: the tuning rule: the smallest gain with at least this share of the largest damping ratio
+KNEE = 0.9
 #: POD: lead-lags from :func:`pod_phase_design` (92 deg at the G1 mode, detailed machines), gain
 #: from the eigenvalue sweep
 POD_PARAMS: dict[str, float] = {"K": 0.2, "T_w": 5.0, "T1": 0.773, "T2": 0.125, "T3": 0.773,
@@ -214,6 +219,7 @@ def run_damping(out_dir: str | os.PathLike, machines: str | None = None, *, dt: 
                                        for n, r in runs.items()},
                          "eigen": {n: r["eig"] for n, r in runs.items()}}
     m["reductions_pct"] = reductions(m["scenarios"])
+    m["mode_residues"] = mode_residues(machines)
     if tuning:
         m["tuning"] = tune_tef(machines, workers=workers)
         tuning_figure(m["tuning"], os.path.join(out, "fig_tuning.png"))
@@ -294,11 +300,14 @@ def report_section(m: dict[str, Any]) -> list[str]:
               "part), decay rate of its upper envelope from 0.2 s after clearing. Reductions: "
               "`100 (no_upfc - scenario) / no_upfc`; the paper's values in brackets."]
     lines += ["", *_verdicts(m)]
+    lines += _reach_lines(m.get("mode_residues"))
     tun = m.get("tuning")
     if tun:
-        lines += ["", f"TEF gain chosen: K_p = {tun['chosen']:.3g} pu/(rad/s) "
-                  f"(maximum damping ratio of the G1 mode, {tun['zeta_chosen']:.3f}); "
-                  "figure `fig_tuning.png`."]
+        lines += ["", f"TEF gain chosen: K_p = {tun['chosen']:.3g} pu/(rad/s), the "
+                  f"{tun.get('rule', 'maximum damping ratio of the G1 mode')}: G1-mode damping "
+                  f"ratio {tun['zeta_chosen']:.3f} (largest {tun.get('zeta_max', math.nan):.3f}"
+                  f" at K_p = {tun.get('gain_at_zeta_max', math.nan):.3g}); figure "
+                  "`fig_tuning.png` (damping ratios and 3-s first swings against the gain)."]
     pod = m.get("tuning_pod")
     if pod:
         d = pod["design"]
@@ -334,6 +343,25 @@ def _verdicts(m: dict[str, Any]) -> list[str]:
                          f"{st(tb)} without the UPFC ({'shorter' if ok_t else 'not shorter'})")
         out.append(f"- `{n}`: " + "; ".join(parts) + ".")
     return out
+
+
+def _reach_lines(res: dict[str, Any] | None) -> list[str]:
+    """Why G2's swing stays out of reach: the modes' residues for the two controllers."""
+    if not res:
+        return []
+    t, p = res["TEF"], res["POD"]
+    return ["", "Why the G2 goal is out of reach from L4: the sensitivity of each mode to a small "
+            "damping gain (`mode_residues`, 1/s per unit gain, linearised `ef` case) is "
+            f"|R| = {t['G1']['abs']:.3g} (G1 mode, {t['G1']['freq_hz']:.2f} Hz) against "
+            f"{t['G2']['abs']:.2g} (G2 mode, {t['G2']['freq_hz']:.2f} Hz) for TEF, and "
+            f"{p['G1']['abs']:.3g} against {p['G2']['abs']:.2g} for the POD on L6's power. "
+            "The G2 mode is all but unobservable and uncontrollable from the UPFC's place in this "
+            "case, so no gain of either controller moves it (its eigenvalue stays put over the "
+            "whole gain sweep): what changes G2's first swing is the coupling through G1's swing "
+            "and the modulation's own share of G2's power, a few per cent either way. "
+            "The 60 % of the paper for G2 is not reachable with a UPFC in L4 "
+            "of this case within its 0.2 pu injection limit; the pre-fault point already uses "
+            "0.13 pu of it to cancel the series transformer's reactance."]
 
 
 def append_report(out_dir: str, m: dict[str, Any]) -> str:
@@ -392,15 +420,31 @@ def swing_sweep(gains: Sequence[float], machines: str = "classical", base: str =
             for k, r in zip(gains, _parallel(jobs, workers), strict=True)]
 
 
+def choose_gain(gains: Sequence[float], zeta: Sequence[float], knee: float = KNEE) -> int:
+    """Index of the smallest gain whose damping ratio is at least ``knee`` times the largest
+    (the knee of the damping curve: beyond it more gain buys little damping and a deeper first
+    swing, since the modulation itself enters the machines' electrical power)."""
+    z = np.asarray(zeta, dtype=float)
+    top = float(np.max(z))
+    if top <= 0:
+        return int(np.argmax(z))
+    order = np.argsort(np.asarray(gains, dtype=float))
+    return int(next(i for i in order if z[i] >= knee * top))
+
+
 def tune_tef(machines: str, gains: Sequence[float] = (0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 4.0),
              workers: int | None = None, swings: bool = True) -> dict[str, Any]:
-    """Eigen and swing sweeps of the TEF gain; the chosen gain maximises the G1 mode's damping
-    ratio (the UPFC in L4 has little control over the G2 mode, see the report)."""
+    """Eigen and swing sweeps of the TEF gain; the chosen gain is the knee of the G1 mode's
+    damping ratio (:func:`choose_gain`; the UPFC in L4 has no hold on the G2 mode, see
+    :func:`mode_residues`)."""
     eig = eigen_sweep(gains, machines)
     z = [e["modes"]["G1"]["damping_ratio"] for e in eig]
-    k = int(np.argmax(z))
+    k = choose_gain(gains, z)
     out: dict[str, Any] = {"machines": machines, "eigen": eig, "chosen": eig[k]["gain"],
-                           "zeta_chosen": z[k]}
+                           "zeta_chosen": z[k], "zeta_max": float(max(z)),
+                           "gain_at_zeta_max": eig[int(np.argmax(z))]["gain"],
+                           "rule": f"smallest gain with a G1-mode damping ratio >= {KNEE:g} x "
+                                   "the sweep's largest"}
     if swings:
         jobs = [(_first_swings, ("ef", machines, "TEF", {**TEF_PARAMS, "K_p": float(k)},
                                  3.0, DT)) for k in gains]
@@ -409,6 +453,27 @@ def tune_tef(machines: str, gains: Sequence[float] = (0.0, 0.25, 0.5, 1.0, 1.5, 
         out["swing"] = [{"gain": float(k), "first_negative_swing_mw": r}
                         for k, r in zip(gains, res[:-1], strict=True)]
         out["no_upfc_swing"] = res[-1]
+    return out
+
+
+def mode_residues(machines: str = "detailed", base: str = "ef", eps: float = 0.02
+                  ) -> dict[str, dict[str, Any]]:
+    """How far a controller on L4 reaches each generator's mode: the mode's sensitivity to a
+    small gain of each damping controller, ``R = (lambda(eps) - lambda(0)) / eps`` (1/s per unit
+    gain; the open-loop residue of the loop, up to the controller's own transfer function),
+    for ``TEF`` (the angle-rate signal) and ``POD`` (L6's power, lead-lags neutral)."""
+    out: dict[str, dict[str, Any]] = {}
+    for ctrl, key, prm in (("TEF", "K_p", TEF_PARAMS),
+                           ("POD", "K", {**POD_PARAMS, "T1": 0.1, "T2": 0.1, "T3": 0.1,
+                                         "T4": 0.1})):
+        l0 = _em_modes(build_case_with(base, machines, ctrl, {**prm, key: 0.0}))
+        l1 = _em_modes(build_case_with(base, machines, ctrl, {**prm, key: eps}))
+        out[ctrl] = {}
+        for g in GENERATORS:
+            r = (complex(l1[g]["real"], l1[g]["imag"]) - complex(l0[g]["real"], l0[g]["imag"]))
+            r /= eps
+            out[ctrl][g] = {"abs": abs(r), "real": r.real, "imag": r.imag,
+                            "freq_hz": l0[g]["freq_hz"]}
     return out
 
 
