@@ -279,9 +279,10 @@ def report_rows(m: dict[str, Any]) -> list[str]:
                 continue
             r = red.get(n, {}).get(g, {}).get("first_negative_swing")
             eig = m.get("eigen", {}).get(n, {}).get("per_generator", {}).get(g, {})
+            rtxt = "reference" if n == "no_upfc" else f"{_f(r)} % ({paper[g]:.0f} %)"
             rows.append(
-                f"| {n} | {g} | {_f(x.get('first_negative_swing_mw'))} | "
-                f"{_f(r)} % ({paper[g]:.0f} %) | {_f(x.get('settling_time_s'), '{:.2f}')} | "
+                f"| {n} | {g} | {_f(x.get('first_negative_swing_mw'))} | {rtxt} | "
+                f"{_f(x.get('settling_time_s'), '{:.2f}')} | "
                 f"{_f(x.get('damping_ratio'), '{:.3f}')} / "
                 f"{_f(eig.get('damping_ratio'), '{:.3f}')} | "
                 f"{_f(en.get('decay_rate_per_s'), '{:.3f}')} | "
@@ -300,7 +301,7 @@ def report_section(m: dict[str, Any]) -> list[str]:
               "part), decay rate of its upper envelope from 0.2 s after clearing. Reductions: "
               "`100 (no_upfc - scenario) / no_upfc`; the paper's values in brackets."]
     lines += ["", *_verdicts(m)]
-    lines += _reach_lines(m.get("mode_residues"))
+    lines += _reach_lines(m.get("mode_residues"), m.get("reductions_pct", {}))
     tun = m.get("tuning")
     if tun:
         lines += ["", f"TEF gain chosen: K_p = {tun['chosen']:.3g} pu/(rad/s), the "
@@ -345,11 +346,15 @@ def _verdicts(m: dict[str, Any]) -> list[str]:
     return out
 
 
-def _reach_lines(res: dict[str, Any] | None) -> list[str]:
+def _reach_lines(res: dict[str, Any] | None, red: dict[str, Any]) -> list[str]:
     """Why G2's swing stays out of reach: the modes' residues for the two controllers."""
     if not res:
         return []
     t, p = res["TEF"], res["POD"]
+    g2 = [r["G2"]["first_negative_swing"] for n, r in red.items()
+          if n in DAMPING_SCENARIOS and r.get("G2", {}).get("first_negative_swing") is not None]
+    spread = (f"{min(g2):+.0f} % to {max(g2):+.0f} % in the runs above" if g2
+              else "a few per cent either way")
     return ["", "Why the G2 goal is out of reach from L4: the sensitivity of each mode to a small "
             "damping gain (`mode_residues`, 1/s per unit gain, linearised `ef` case) is "
             f"|R| = {t['G1']['abs']:.3g} (G1 mode, {t['G1']['freq_hz']:.2f} Hz) against "
@@ -358,7 +363,7 @@ def _reach_lines(res: dict[str, Any] | None) -> list[str]:
             "The G2 mode is all but unobservable and uncontrollable from the UPFC's place in this "
             "case, so no gain of either controller moves it (its eigenvalue stays put over the "
             "whole gain sweep): what changes G2's first swing is the coupling through G1's swing "
-            "and the modulation's own share of G2's power, a few per cent either way. "
+            f"and the modulation's own share of G2's power ({spread}). "
             "The 60 % of the paper for G2 is not reachable with a UPFC in L4 "
             "of this case within its 0.2 pu injection limit; the pre-fault point already uses "
             "0.13 pu of it to cancel the series transformer's reactance."]
