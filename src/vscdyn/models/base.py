@@ -34,11 +34,27 @@ The contract (the assembly in :mod:`vscdyn.sim.system` relies on each rule):
    :meth:`Model.jacobian` with an analytic one; tests compare the two.
 8. **Outputs.** :meth:`Model.outputs` returns named series (``p``, ``q``, ``w``...) computed from
    the variables; published as ``"<kind>.<name>.<quantity>"``.
+9. **Scalar path (optional).** numpy's per-call overhead dominates for a handful of instances,
+   so a model may also override :meth:`Model.residual_scalar`: the residual of *one* instance,
+   ``v`` and ``p`` holding Python floats (its local variables; its parameters plus the
+   per-instance values of the attributes named in ``scalar_constants``, from
+   :meth:`Model.scalar_params`), returning a dict of Python floats with the keys of
+   :meth:`Model.residual`. The assembly then uses it for every evaluation at one point (the
+   Newton iterations) of a model with at most ``scalar_max_n`` instances, and ``residual``
+   for the rest (the stacked-difference Jacobian, trajectories). The two must agree to
+   rounding (the assembly compares them at its first scalar evaluation of each model); where
+   Python raises (``ArithmeticError``, ``ValueError``: a division by zero or an overflow
+   where numpy would return inf or nan) the assembly uses ``residual``. The usual way to keep
+   one copy of the equations is to write them once against an operations namespace,
+   :data:`NP_OPS` (arrays) or :data:`PY_OPS` (floats). Such a model must keep its parameter
+   arrays the rows of ``_pmat`` (as :class:`Model` builds them: change them in place).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from types import SimpleNamespace
 from typing import Any, ClassVar
 
 import numpy as np
@@ -83,13 +99,55 @@ class VarView:
 
 
 class ParamView:
-    """Parameters of all instances, as attribute-accessible arrays."""
+    """Parameters of all instances, as attribute-accessible arrays.
+
+    ``_stamp`` (not a parameter) counts the attributes rebound after construction, so that the
+    scalar path's cache (:meth:`Model.scalar_params`) notices an array replaced by another."""
+
+    __slots__ = ("__dict__", "_stamp")
 
     def __init__(self, values: dict[str, np.ndarray]):
         self.__dict__.update(values)
+        object.__setattr__(self, "_stamp", 0)
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        object.__setattr__(self, name, value)
+        object.__setattr__(self, "_stamp", self._stamp + 1)
 
     def as_dict(self) -> dict[str, np.ndarray]:
         return dict(self.__dict__)
+
+
+class Floats:
+    """A plain attribute namespace (one instance's Python floats in the scalar path)."""
+
+
+def _cis_np(x: np.ndarray) -> np.ndarray:
+    return np.exp(1j * x)
+
+
+def _cis_py(x: float) -> complex:
+    return complex(math.cos(x), math.sin(x))
+
+
+def _clip_py(x: float, lo: float, hi: float) -> float:
+    return min(max(x, lo), hi)
+
+
+def _where_py(c: bool, a: Any, b: Any) -> Any:
+    return a if c else b
+
+
+#: operations on numpy arrays, for equations written once for arrays and floats (rule 9)
+NP_OPS = SimpleNamespace(maximum=np.maximum, minimum=np.minimum, clip=np.clip, where=np.where,
+                         sqrt=np.sqrt, cos=np.cos, sin=np.sin, tanh=np.tanh, cis=_cis_np,
+                         all=np.all, flag=lambda b: np.asarray(b, dtype=float),
+                         num=lambda x: x)
+#: the same operations on Python numbers (``where`` evaluates both branches, as numpy does;
+#: ``cis(x) = exp(jx)``)
+PY_OPS = SimpleNamespace(maximum=max, minimum=min, clip=_clip_py, where=_where_py,
+                         sqrt=math.sqrt, cos=math.cos, sin=math.sin, tanh=math.tanh,
+                         cis=_cis_py, all=bool, flag=float, num=float)
 
 
 class Model:
@@ -107,6 +165,10 @@ class Model:
     nonwindup: ClassVar[dict[str, tuple[str, str]]] = {}
     #: series names published by :meth:`outputs`, for documentation and CSV column order
     output_names: ClassVar[tuple[str, ...]] = ()
+    #: attributes (arrays over the instances) that :meth:`scalar_params` adds to the parameters
+    scalar_constants: ClassVar[tuple[str, ...]] = ()
+    #: the assembly uses :meth:`residual_scalar` (when overridden) up to this many instances
+    scalar_max_n: ClassVar[int] = 8
 
     def __init__(self, names: list[str], values: list[dict[str, Any]],
                  attrs: list[dict[str, str]] | None = None, source: str | None = None):
@@ -138,6 +200,13 @@ class Model:
                     raise CaseError(f"{self.name} {self.names[i]!r}: parameter {p.name!r} must "
                                     f"be non-negative, got {col[i]}", source)
             cols[p.name] = col
+        # the parameter arrays are the rows of one matrix (one ``tobytes`` keys the scalar
+        # path's cache, :meth:`scalar_params`)
+        self._pmat = np.array([cols[p.name] for p in self.params], dtype=float).reshape(
+            len(self.params), self.n)
+        cols = {p.name: self._pmat[k] for k, p in enumerate(self.params)}
+        self._scalar_cache: tuple[bytes, list[Floats]] | None = None
+        self._pmat_stamp = 0
         for i, vals in enumerate(values):
             unknown = set(vals) - known
             if unknown:
@@ -161,6 +230,45 @@ class Model:
 
     def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:  # pragma: no cover
         raise NotImplementedError
+
+    def residual_scalar(self, v: Any, p: Any, t: float) -> dict[str, float]:  # pragma: no cover
+        """Rule 9: the residual of one instance on Python floats (optional; see the module
+        docstring). ``v`` holds the local variables, ``p`` the instance's
+        :meth:`scalar_params`."""
+        raise NotImplementedError
+
+    def scalar_params(self) -> list[Floats]:
+        """Per instance, a namespace of Python floats: the parameters and the
+        ``scalar_constants``. Cached; the key is the bytes of the parameter matrix, so an
+        in-place change (init, an event) is seen at the next call."""
+        p = self.p
+        if p._stamp != self._pmat_stamp:  # arrays rebound since the matrix was built
+            self._link_params()
+        key = self._pmat.tobytes()
+        cache = self._scalar_cache
+        if cache is not None and cache[0] == key:
+            return cache[1]
+        names = [q.name for q in self.params] + list(self.scalar_constants)
+        rows = self._pmat.T.tolist()
+        consts = [np.broadcast_to(np.asarray(getattr(self, c), dtype=float), (self.n,)).tolist()
+                  for c in self.scalar_constants]
+        out = []
+        for i in range(self.n):
+            f = Floats()
+            f.__dict__.update(zip(names, rows[i] + [c[i] for c in consts], strict=True))
+            out.append(f)
+        self._scalar_cache = (key, out)
+        return out
+
+    def _link_params(self) -> None:
+        """Make the parameter arrays rows of ``_pmat`` again (after one was rebound)."""
+        p = self.p
+        self._pmat = np.array([getattr(p, q.name) for q in self.params],
+                              dtype=float).reshape(len(self.params), self.n)
+        for k, q in enumerate(self.params):
+            p.__dict__[q.name] = self._pmat[k]
+        self._pmat_stamp = p._stamp
+        self._scalar_cache = None
 
     def init(self, v: VarView, ctx: InitContext) -> None:  # pragma: no cover
         raise NotImplementedError

@@ -14,6 +14,7 @@ in ``Y``.
 
 from __future__ import annotations
 
+from collections import namedtuple
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,6 +22,9 @@ import scipy.sparse as sp
 
 from ..errors import SimulationError
 from ..models.base import Model, VarView
+
+#: up to this many variables ``J_net z`` is a dense product (cheaper than scipy's sparse one)
+DENSE_NET_MAX = 300
 
 
 @dataclass
@@ -34,6 +38,22 @@ class Block:
     nw_rows: list[tuple[int, np.ndarray, np.ndarray]]  # (local row, lower, upper)
     frozen: list[np.ndarray] | None = None  # limit status held during a step (freeze_limits)
     vec_fd: bool | None = None  # stacked differences work for this model (None: untested)
+    scalar: bool = False  # single-point residuals through Model.residual_scalar (rule 9)
+    scalar_checked: bool = False  # the scalar path was compared with the numpy one
+
+    def __post_init__(self) -> None:
+        m = self.model
+        self.names = m.local_names()
+        self.gflat = self.gidx.ravel()
+        #: per instance, the global index of each local variable (scalar path)
+        self.inst_addr = [dict(zip(self.names, col, strict=True))
+                          for col in self.gidx.T.tolist()]
+        #: (local row, state, lower-limit parameter, upper-limit parameter)
+        self.nw_names = [(self.pos[st], st, lo, hi) for st, (lo, hi) in m.nonwindup.items()]
+        self.scalar = (type(m).residual_scalar is not Model.residual_scalar
+                       and 0 < m.n <= m.scalar_max_n)
+        #: the scalar path's view of one instance's variables (attributes by name)
+        self.vtype = namedtuple(f"{m.name}_vars", self.names)
 
 
 class System:
@@ -84,6 +104,7 @@ class System:
             self.blocks.append(Block(m, gidx, pos, len(m.states) + len(m.algebs), nw))
         self.refresh_mass()
         self.J_net = sp.csr_matrix((self.nz, self.nz))
+        self._J_dense: np.ndarray | None = None
 
     # ------------------------------------------------------------------ mass
     def refresh_mass(self) -> None:
@@ -106,6 +127,7 @@ class System:
         cols = np.concatenate([2 * c, 2 * c + 1, 2 * c, 2 * c + 1])
         vals = np.concatenate([-G, B, -B, -G])
         self.J_net = sp.csr_matrix((vals, (rows, cols)), shape=(self.nz, self.nz))
+        self._J_dense = self.J_net.toarray() if self.nz <= DENSE_NET_MAX else None
         self.Y = sp.csr_matrix(Y)
 
     def voltages(self, z: np.ndarray) -> np.ndarray:
@@ -190,12 +212,86 @@ class System:
             b.frozen = None
 
     def residual(self, z: np.ndarray, t: float) -> np.ndarray:
-        """``F(z, t)``."""
-        F = self.J_net @ z
+        """``F(z, t)``.
+
+        Models with a scalar path (contract rule 9) are evaluated instance by instance on
+        Python floats and summed into a list; the others as arrays (``_local``)."""
+        F = self._net_product(z)
+        scalar = []
         for b in self.blocks:
+            if b.scalar:
+                scalar.append(b)
+            else:
+                F += np.bincount(b.gflat, self._local(b, z[b.gidx], t).ravel(),
+                                 minlength=self.nz)
+        if not scalar:
+            return F
+        Fl = F.tolist()
+        for b in scalar:
+            self._scalar_block(b, z, t, Fl)
+        return np.array(Fl)
+
+    def _net_product(self, z: np.ndarray) -> np.ndarray:
+        """``J_net z`` (dense for small systems: scipy's per-call overhead dominates)."""
+        Jd = self._J_dense
+        if Jd is not None:
+            return Jd @ z
+        return self.J_net @ z
+
+    def _scalar_block(self, b: Block, z: np.ndarray, t: float, Fl: list[float]) -> None:
+        """Add one block's residual, from :meth:`Model.residual_scalar`, into ``Fl``."""
+        m = b.model
+        make = b.vtype._make
+        try:
+            ps = m.scalar_params()
+            out = [m.residual_scalar(make(row), ps[i], t)
+                   for i, row in enumerate(z[b.gidx].T.tolist())]
+            if b.nw_names:
+                self._scalar_nonwindup(b, z, out, ps)
+        except (ArithmeticError, ValueError):  # Python raised where numpy gives inf or nan
             R = self._local(b, z[b.gidx], t)
-            F += np.bincount(b.gidx.ravel(), R.ravel(), minlength=self.nz)
-        return F
+            for k, val in zip(b.gflat.tolist(), R.ravel().tolist(), strict=True):
+                Fl[k] += val
+            return
+        if not b.scalar_checked:
+            self._check_scalar(b, z, t, out)
+        for g, r in zip(b.inst_addr, out, strict=True):
+            for name, val in r.items():
+                Fl[g[name]] += val
+
+    @staticmethod
+    def _scalar_nonwindup(b: Block, z: np.ndarray, out: list[dict], ps: list) -> None:
+        """The non-windup rule of :meth:`_local` on the scalar path's dicts."""
+        for j, (_k, st, lo, hi) in enumerate(b.nw_names):
+            for i, r in enumerate(out):
+                f = r.get(st)
+                if f is None:
+                    continue
+                if b.frozen is None:
+                    x = float(z[b.inst_addr[i][st]])
+                    p = ps[i]
+                    stop = (x >= getattr(p, hi) and f > 0) or (x <= getattr(p, lo) and f < 0)
+                else:
+                    stop = b.frozen[j][i]
+                if stop:
+                    r[st] = 0.0
+
+    def _check_scalar(self, b: Block, z: np.ndarray, t: float, out: list[dict]) -> None:
+        """Compare the first scalar evaluation of a block with its numpy residual."""
+        b.scalar_checked = True
+        R = self._local(b, z[b.gidx], t)
+        Rs = np.zeros_like(R)
+        for i, r in enumerate(out):
+            for name, val in r.items():
+                Rs[b.pos[name], i] = val
+        scale = 1e-9 * np.maximum(1.0, np.abs(R))
+        bad = ~(np.abs(Rs - R) <= scale)
+        if bad.any() and np.all(np.isfinite(R)):
+            j, i = (int(x[0]) for x in np.nonzero(bad))
+            raise SimulationError(
+                f"{b.model.name} {b.model.names[i]}: residual_scalar disagrees with residual in "
+                f"the equation of {b.names[j]!r} ({Rs[j, i]!r} against {R[j, i]!r}); the two "
+                "paths of contract rule 9 must be the same equations")
 
     def jacobian(self, z: np.ndarray, t: float) -> sp.csc_matrix:
         """``dF/dz``: the network block exactly, each model by forward differences.

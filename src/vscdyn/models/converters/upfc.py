@@ -23,8 +23,8 @@ algebraic), which destabilises the converter for ``r = 0`` (a test shows it).
 :func:`~vscdyn.control.blocks.pi_aw`, with limits on complex magnitudes)::
 
     P_L + j Q_L = e_j conj(i_s')                        (power into the line at node j)
-    P_ref, Q_ref here include the auxiliary inputs p_aux, q_aux (algebraic variables, 0 unless
-    a damping controller adds to their equations ``0 = -p_aux + ...``)
+    P_ref, Q_ref, V_ref here include the auxiliary inputs p_aux, q_aux, v_aux (algebraic
+    variables, 0 unless a damping controller adds to their equations ``0 = -p_aux + ...``)
     i_ds*  =  Kp_p (P_ref - P_L) + xi_p
     i_qs*  = -(Kp_q (Q_ref - Q_L) + xi_q)               (Q_L falls as i_qs rises)
     i_dsh* =  Kp_dc (V_dc* - V_dc) + xi_dc - ff P_s/E_i (P_s: series converter's DC power)
@@ -80,7 +80,6 @@ integrators hold the references: every residual is zero.
 
 from __future__ import annotations
 
-import math
 from collections import defaultdict
 from types import SimpleNamespace
 from typing import Any, ClassVar
@@ -94,7 +93,7 @@ from ...control.inner import (
     imc_gains,
 )
 from ...errors import CaseError, InitializationError
-from ..base import InitContext, Model, Param, VarView, register
+from ..base import NP_OPS, PY_OPS, Floats, InitContext, Model, Param, VarView, register
 
 CONTROLLER_OPTIONS = ("ef", "pi")
 DC_VOLTAGE_OPTIONS = ("reference", "measured")
@@ -122,9 +121,9 @@ class UPFC(Model):
         "xi_p", "xi_q", "xi_dc", "xi_v",  # outer PI integrators (line P, line Q, V_dc, |V_i|)
         *PI_STATES,  # inner PI integrators (controller "pi"; otherwise algebraic, = 0)
     )
-    #: auxiliary inputs added to P_ref, Q_ref: ``0 = -p_aux + sum of contributions`` (damping
-    #: controllers, vscdyn.models.damping, add their outputs to these equations)
-    algebs = ("p_aux", "q_aux")
+    #: auxiliary inputs added to P_ref, Q_ref and V_ref: ``0 = -p_aux + sum of contributions``
+    #: (damping controllers, vscdyn.models.damping, add their outputs to these equations)
+    algebs = ("p_aux", "q_aux", "v_aux")
     links = ("vr", "vi", "vrj", "vij")
     link_addresses: ClassVar[dict[str, str]] = {
         "vr": "bus.{bus}.vr", "vi": "bus.{bus}.vi",
@@ -198,13 +197,6 @@ class UPFC(Model):
         self.r_basis = r_basis
         super().__init__(names, values, attrs, source)
         self._ff = bool(np.any(self.p.ff != 0))
-        # all parameters in one matrix whose rows are the ParamView arrays (views), so that the
-        # residual reads every instance's parameters with one call; in-place changes (init,
-        # SetpointStep) land in the matrix
-        self._pnames = tuple(x.name for x in self.params)
-        self._pmat = np.array([getattr(self.p, k) for k in self._pnames], dtype=float)
-        for row, k in enumerate(self._pnames):
-            setattr(self.p, k, self._pmat[row])
         self._ctrl_cache: dict[tuple[float, ...], tuple[Any, Any]] = {}
 
     # ------------------------------------------------------------------ masses
@@ -273,7 +265,7 @@ class UPFC(Model):
         is_ref_un = (p.kp_p * err_p + v.xi_p) - 1j * (p.kp_q * err_q + v.xi_q)
         s.is_ref, s.sat_is = _limit(is_ref_un, p.is_max, 1.0, ops)
         err_dc = p.vdc_ref - vdc
-        err_v = p.v_ref - E
+        err_v = p.v_ref + v.v_aux - E
         ish_ref_un = (p.kp_dc * err_dc + v.xi_dc) + 1j * (p.kp_v * err_v + v.xi_v)
         if self._ff:
             # the series converter's DC power, estimated as Re((E - e_j) conj(i_s)) - R_s|i_s|^2
@@ -320,7 +312,7 @@ class UPFC(Model):
             "vmir": v.vr - v.vmir, "vmii": v.vi - v.vmii,
             "vmjr": v.vrj - v.vmjr, "vmji": v.vij - v.vmji,
             "vr": inj_i.real, "vi": inj_i.imag, "vrj": s.is_n.real, "vij": s.is_n.imag,
-            "p_aux": -v.p_aux, "q_aux": -v.q_aux,
+            "p_aux": -v.p_aux, "q_aux": -v.q_aux, "v_aux": -v.v_aux,
             **s.dxi,
         }
         return s
@@ -330,21 +322,23 @@ class UPFC(Model):
         u = v._u
         if u.ndim != 2:  # not the (n_local, n_instances) layout of the assembly
             return self._signals(v, self.p, _NP).f
+        # one instance at a time on Python floats (the assembly calls residual_scalar itself)
         names = self.local_names()
-        pnames = self._pnames
-        P = self._pmat.T.tolist()
+        ps = self.scalar_params()
         U = u.T.tolist()
-        if self.n == 1:  # Python floats broadcast into the assembly's (1,) rows
-            return self._signals(SimpleNamespace(**dict(zip(names, U[0], strict=True))),
-                                 SimpleNamespace(**dict(zip(pnames, P[0], strict=True))), _PY).f
-        keys: list[str] = []
-        rows = []
+        fs = []
         for k in range(self.n):
-            f = self._signals(SimpleNamespace(**dict(zip(names, U[k], strict=True))),
-                              SimpleNamespace(**dict(zip(pnames, P[k], strict=True))), _PY).f
-            keys = keys or list(f)
-            rows.append([f[key] for key in keys])
-        return dict(zip(keys, np.array(rows, dtype=float).T, strict=True))
+            x = Floats()
+            x.__dict__.update(zip(names, U[k], strict=True))
+            fs.append(self.residual_scalar(x, ps[k], t))
+        if self.n == 1:  # Python floats broadcast into the assembly's (1,) rows
+            return fs[0]
+        keys = list(fs[0])
+        return dict(zip(keys, np.array([[f[key] for key in keys] for f in fs], dtype=float).T,
+                        strict=True))
+
+    def residual_scalar(self, v: Any, p: Any, t: float) -> dict[str, float]:
+        return self._signals(v, p, _PY).f
 
     # ------------------------------------------------------------------ outputs
     def energy(self, v: VarView) -> tuple[np.ndarray, np.ndarray]:
@@ -417,6 +411,7 @@ class UPFC(Model):
         v.vdc = vdc
         v.p_aux = np.zeros(self.n)
         v.q_aux = np.zeros(self.n)
+        v.v_aux = np.zeros(self.n)
         v.vmir, v.vmii, v.vmjr, v.vmji = Vi.real, Vi.imag, Vj.real, Vj.imag
         ish, is_ = ish_n * rot, is_n * rot
         v.xi_p = is_.real
@@ -510,9 +505,7 @@ def _limit(u: Any, umax: Any, knee: Any, ops: Any) -> tuple[Any, Any]:
     return u * (m_lim / ops.maximum(m, 1e-12)), ops.flag(m > umax)
 
 
-#: numpy operations (arrays of instances, or trajectories)
-_NP = SimpleNamespace(maximum=np.maximum, minimum=np.minimum, tanh=np.tanh, all=np.all,
-                      flag=lambda b: np.asarray(b, dtype=float), num=lambda x: x)
-#: the same operations on Python numbers (one instance; the residual's fast path)
-_PY = SimpleNamespace(maximum=max, minimum=min, tanh=math.tanh, all=bool, flag=float,
-                      num=float)
+#: numpy operations (arrays of instances, or trajectories), and the same on Python numbers (one
+#: instance; the residual's fast path)
+_NP = NP_OPS
+_PY = PY_OPS

@@ -14,30 +14,40 @@ a time constant of zero (common in dyr data) turns the state into an algebraic v
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
+from ..base import NP_OPS
 
-def ratio(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+# Each helper takes arrays, or one instance's Python floats with ``ops = PY_OPS`` (the scalar
+# path of contract rule 9).
+
+
+def ratio(a: np.ndarray, b: np.ndarray, ops: Any = NP_OPS) -> np.ndarray:
     """``a/b`` where ``b != 0``, else 0."""
-    return np.where(b != 0, a / np.where(b != 0, b, 1.0), 0.0)
+    nz = b != 0
+    return ops.where(nz, a / ops.where(nz, b, 1.0), 0.0)
 
 
-def leadlag_out(u: np.ndarray, x: np.ndarray, ta: np.ndarray, tb: np.ndarray) -> np.ndarray:
+def leadlag_out(u: np.ndarray, x: np.ndarray, ta: np.ndarray, tb: np.ndarray,
+                ops: Any = NP_OPS) -> np.ndarray:
     """Output of ``(1 + s ta)/(1 + s tb)`` with state ``x`` (``tb x' = u - x``)."""
-    return np.where(tb > 0, x + ratio(ta, tb) * (u - x), u)
+    return ops.where(tb > 0, x + ratio(ta, tb, ops) * (u - x), u)
 
 
-def washout_out(u: np.ndarray, x: np.ndarray, k: np.ndarray, t: np.ndarray) -> np.ndarray:
+def washout_out(u: np.ndarray, x: np.ndarray, k: np.ndarray, t: np.ndarray,
+                ops: Any = NP_OPS) -> np.ndarray:
     """Output of ``k s/(1 + s t)`` with state ``x`` (``t x' = u - x``); 0 when ``t = 0``."""
-    return ratio(k, t) * (u - x)
+    return ratio(k, t, ops) * (u - x)
 
 
 def limited_lag_rhs(k_u: np.ndarray, x: np.ndarray, t: np.ndarray, lo: np.ndarray,
-                    hi: np.ndarray) -> np.ndarray:
+                    hi: np.ndarray, ops: Any = NP_OPS) -> np.ndarray:
     """Right-hand side of a non-windup lag ``T x' = K u - x`` in ``[lo, hi]``.
 
     With ``T > 0`` the model declares ``nonwindup`` for ``x`` and the assembly holds it at its
     limits. With ``T = 0`` the row is algebraic, so the limit is applied to the input instead:
     ``0 = clip(K u, lo, hi) - x``.
     """
-    return np.where(t > 0, k_u, np.clip(k_u, lo, hi)) - x
+    return ops.where(t > 0, k_u, ops.clip(k_u, lo, hi)) - x

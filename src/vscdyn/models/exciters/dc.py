@@ -29,7 +29,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..base import InitContext, Param, VarView, register
+from ..base import NP_OPS, PY_OPS, InitContext, Param, VarView, register
 from ..machines.saturation import quad_sat_coeffs, quad_sat_times_x
 from ._base import BASE_PARAMS, ExciterBase
 from .blocks import leadlag_out, limited_lag_rhs, washout_out
@@ -63,6 +63,7 @@ class _DCExciter(ExciterBase):
         Param("SE2", 0.0, unit="-", description="saturation factor at E2", nonnegative=True),
     )
     output_names = ("efd", "vreg", "vm", "vs")
+    scalar_constants = ("satA", "satB")
 
     def check(self) -> None:
         p = self.p
@@ -78,20 +79,27 @@ class _DCExciter(ExciterBase):
     def _efd(self, v: VarView) -> np.ndarray:
         return v.vp * v.omega if self.speed_mult else v.vp
 
-    def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
-        p = self.p
-        vfb = washout_out(v.vp, v.xf, p.KF, p.TF1)
+    def _equations(self, v: VarView, p, k, ops) -> dict[str, np.ndarray]:
+        """The right-hand sides, for arrays (``p = self.p``, ``k = self``, NP_OPS) or one
+        instance's floats (``p = k`` = its scalar parameters, PY_OPS: contract rule 9)."""
+        vfb = washout_out(v.vp, v.xf, p.KF, p.TF1, ops)
         ve = p.vref - v.vm - vfb + v.vs
-        vl = leadlag_out(ve, v.xl, p.TC, p.TB)
+        vl = leadlag_out(ve, v.xl, p.TC, p.TB, ops)
         return {
-            "vm": self.vt(v) - v.vm,
+            "vm": ops.sqrt(v.vr * v.vr + v.vi * v.vi) - v.vm,
             "xl": ve - v.xl,
-            "vreg": limited_lag_rhs(p.KA * vl, v.vreg, p.TA, p.VRMIN, p.VRMAX),
-            "vp": v.vreg - p.KE * v.vp - quad_sat_times_x(v.vp, self.satA, self.satB),
+            "vreg": limited_lag_rhs(p.KA * vl, v.vreg, p.TA, p.VRMIN, p.VRMAX, ops),
+            "vp": v.vreg - p.KE * v.vp - quad_sat_times_x(v.vp, k.satA, k.satB, ops),
             "xf": v.vp - v.xf,
             "vs": -v.vs,
-            "vf": self._efd(v) - p.vf0,
+            "vf": (v.vp * v.omega if self.speed_mult else v.vp) - p.vf0,
         }
+
+    def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
+        return self._equations(v, self.p, self, NP_OPS)
+
+    def residual_scalar(self, v, p, t: float) -> dict[str, float]:
+        return self._equations(v, p, p, PY_OPS)
 
     def init(self, v: VarView, ctx: InitContext) -> None:
         p = self.p

@@ -23,7 +23,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..base import InitContext, Param, VarView, register
+from ..base import NP_OPS, PY_OPS, InitContext, Param, VarView, register
 from ._base import BASE_PARAMS, GovernorBase
 
 
@@ -59,25 +59,30 @@ class HYGOV(GovernorBase):
         p = self.p
         return {"e": p.Tf, "g": p.Tg, "q": p.TW}
 
-    def _pm(self, v: VarView) -> np.ndarray:
-        p = self.p
-        g = np.maximum(v.g, 1e-6)
-        h = (v.q / g) ** 2
-        return p.At * h * (v.q - p.qNL) - p.Dturb * (v.omega - 1.0) * v.g
+    def _pm(self, v: VarView, p=None, ops=NP_OPS) -> np.ndarray:
+        p = self.p if p is None else p
+        qg = v.q / ops.maximum(v.g, 1e-6)
+        return p.At * (qg * qg) * (v.q - p.qNL) - p.Dturb * (v.omega - 1.0) * v.g
 
-    def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
-        p = self.p
+    def _equations(self, v: VarView, p, ops) -> dict[str, np.ndarray]:
+        """Arrays (``p = self.p``, NP_OPS) or one instance's floats (PY_OPS, rule 9)."""
         dw = v.omega - 1.0
         f_e = p.pref - dw - p.R * v.c - v.e
         vel = (f_e / p.Tf + v.e / p.Tr) / p.r
-        g = np.maximum(v.g, 1e-6)
+        qg = v.q / ops.maximum(v.g, 1e-6)
         return {
             "e": f_e,
-            "c": np.clip(vel, -p.VELM, p.VELM),
+            "c": ops.clip(vel, -p.VELM, p.VELM),
             "g": v.c - v.g,
-            "q": 1.0 - (v.q / g) ** 2,
-            "tm": self._pm(v) - p.tm0,
+            "q": 1.0 - qg * qg,
+            "tm": self._pm(v, p, ops) - p.tm0,
         }
+
+    def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
+        return self._equations(v, self.p, NP_OPS)
+
+    def residual_scalar(self, v, p, t: float) -> dict[str, float]:
+        return self._equations(v, p, PY_OPS)
 
     def init(self, v: VarView, ctx: InitContext) -> None:
         p = self.p

@@ -17,7 +17,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..base import InitContext, Param, VarView, register
+from ..base import NP_OPS, PY_OPS, InitContext, Param, VarView, register
 from ..exciters.blocks import leadlag_out, limited_lag_rhs
 from ._base import BASE_PARAMS, GovernorBase
 
@@ -47,18 +47,24 @@ class TGOV1(GovernorBase):
     def mass(self) -> dict[str, np.ndarray]:
         return {"xv": self.p.T1, "xt": self.p.T3}
 
-    def _pm(self, v: VarView) -> np.ndarray:
-        p = self.p
-        return leadlag_out(v.xv, v.xt, p.T2, p.T3) - p.Dt * (v.omega - 1.0)
+    def _pm(self, v: VarView, p=None, ops=NP_OPS) -> np.ndarray:
+        p = self.p if p is None else p
+        return leadlag_out(v.xv, v.xt, p.T2, p.T3, ops) - p.Dt * (v.omega - 1.0)
 
-    def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
-        p = self.p
+    def _equations(self, v: VarView, p, ops) -> dict[str, np.ndarray]:
+        """Arrays (``p = self.p``, NP_OPS) or one instance's floats (PY_OPS, rule 9)."""
         u = p.pref - (v.omega - 1.0) / p.R
         return {
-            "xv": limited_lag_rhs(u, v.xv, p.T1, p.VMIN, p.VMAX),
+            "xv": limited_lag_rhs(u, v.xv, p.T1, p.VMIN, p.VMAX, ops),
             "xt": v.xv - v.xt,
-            "tm": self._pm(v) - p.tm0,
+            "tm": self._pm(v, p, ops) - p.tm0,
         }
+
+    def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
+        return self._equations(v, self.p, NP_OPS)
+
+    def residual_scalar(self, v, p, t: float) -> dict[str, float]:
+        return self._equations(v, p, PY_OPS)
 
     def init(self, v: VarView, ctx: InitContext) -> None:
         p = self.p

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..base import InitContext, Model, Param, VarView
+from ..base import NP_OPS, PY_OPS, InitContext, Model, Param, VarView
 
 COMMON_PARAMS = (
     Param("H", unit="s", description="inertia constant on mbase", positive=True),
@@ -77,11 +77,15 @@ class SubtransientMachine(Model):
     output_names = ("delta", "omega", "p", "q", "te", "tm", "vf", "xadifd")
 
     # ------------------------------------------------------------ subclass API
-    def _flux(self, v: VarView) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover
+    # The equations are written once for numpy arrays and for one instance's Python floats
+    # (contract rule 9): ``p`` holds the parameters, ``k`` the constants derived from them
+    # (the model object itself on the numpy path, the same float namespace as ``p`` on the
+    # scalar path) and ``ops`` the functions (NP_OPS or PY_OPS).
+    def _flux(self, v: VarView, k) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover
         """``(psi''_d, psi''_q)`` from the rotor states."""
         raise NotImplementedError
 
-    def _rotor(self, v: VarView, i_d: np.ndarray, i_q: np.ndarray,
+    def _rotor(self, v: VarView, p, k, ops, i_d: np.ndarray, i_q: np.ndarray,
                psi2d: np.ndarray, psi2q: np.ndarray) -> dict[str, np.ndarray]:  # pragma: no cover
         """Right-hand sides of the rotor flux states, plus ``"xadifd"``."""
         raise NotImplementedError
@@ -101,35 +105,40 @@ class SubtransientMachine(Model):
                                      f"(got {a}={getattr(self.p, a)[bad][0]}, "
                                      f"{b}={getattr(self.p, b)[bad][0]})")
 
-    def _stator(self, v: VarView):
+    def _stator(self, v: VarView, p=None, k=None, ops=NP_OPS):
         """Machine-base current (network frame), its dq parts, fluxes and E''."""
-        p = self.p
-        psi2d, psi2q = self._flux(v)
-        rot = np.exp(1j * v.delta)
+        if p is None:
+            p, k = self.p, self
+        psi2d, psi2q = self._flux(v, k)
+        rot = ops.cis(v.delta)
         E2 = (psi2d - 1j * psi2q) * rot
         vt = v.vr + 1j * v.vi
         i_m = p.status * (E2 - vt) / (p.ra + 1j * p.xd2)
-        i_c = i_m * np.conj(rot)
+        i_c = i_m * rot.conjugate()
         return i_m, i_c.real, -i_c.imag, psi2d, psi2q, E2
 
     # -------------------------------------------------------------- contract
-    def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
-        p = self.p
-        i_m, i_q, i_d, psi2d, psi2q, _ = self._stator(v)
+    def _equations(self, v: VarView, p, k, ops) -> dict[str, np.ndarray]:
+        i_m, i_q, i_d, psi2d, psi2q, _ = self._stator(v, p, k, ops)
         te = psi2d * i_q + psi2q * i_d
         i_sys = i_m * p.mbase / self.sbase
-        r = self._rotor(v, i_d, i_q, psi2d, psi2q)
-        r.pop("xadifd", None)
-        r.update({
-            "delta": p.status * self.w_b * (v.omega - 1.0),
-            "omega": p.status * (v.tm - te - p.D * (v.omega - 1.0)),
-            "tm": p.tm0 - v.tm,
-            "vf": p.vf0 - v.vf,
-            "te": te - v.te,
-            "vr": i_sys.real,
-            "vi": i_sys.imag,
-        })
+        r = self._rotor(v, p, k, ops, i_d, i_q, psi2d, psi2q)
+        del r["xadifd"]
+        dw = v.omega - 1.0
+        r["delta"] = p.status * self.w_b * dw
+        r["omega"] = p.status * (v.tm - te - p.D * dw)
+        r["tm"] = p.tm0 - v.tm
+        r["vf"] = p.vf0 - v.vf
+        r["te"] = te - v.te
+        r["vr"] = i_sys.real
+        r["vi"] = i_sys.imag
         return r
+
+    def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
+        return self._equations(v, self.p, self, NP_OPS)
+
+    def residual_scalar(self, v, p, t: float) -> dict[str, float]:
+        return self._equations(v, p, p, PY_OPS)
 
     def init(self, v: VarView, ctx: InitContext) -> None:
         p = self.p
@@ -154,6 +163,6 @@ class SubtransientMachine(Model):
         i_m, i_q, i_d, psi2d, psi2q, E2 = self._stator(v)
         vt = v.vr + 1j * v.vi
         s = vt * np.conj(i_m) * p.mbase
-        xad = self._rotor(v, i_d, i_q, psi2d, psi2q)["xadifd"]
+        xad = self._rotor(v, p, self, NP_OPS, i_d, i_q, psi2d, psi2q)["xadifd"]
         return {"delta": v.delta, "omega": v.omega, "p": s.real, "q": s.imag,
                 "te": psi2d * i_q + psi2q * i_d, "tm": v.tm, "vf": v.vf, "xadifd": xad}

@@ -21,7 +21,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..base import InitContext, Model, Param, VarView, register
+from ..base import NP_OPS, PY_OPS, InitContext, Model, Param, VarView, register
 
 
 @register
@@ -47,19 +47,19 @@ class GENCLS(Model):
     )
     output_names = ("delta", "omega", "p", "q", "te", "tm")
 
-    def _current(self, v: VarView):
-        """Injected current on the system base, and E' on the machine base."""
-        p = self.p
+    def _current(self, v: VarView, p=None, ops=NP_OPS):
+        """Injected current on the system base, and E' on the machine base (arrays, or one
+        instance's floats with ``ops = PY_OPS``: contract rule 9)."""
+        p = self.p if p is None else p
         zb = (p.ra + 1j * p.xd1) * self.sbase / p.mbase  # impedance on system base
-        e = v.vf * np.exp(1j * v.delta)
+        e = v.vf * ops.cis(v.delta)
         vt = v.vr + 1j * v.vi
         i_sys = p.status * (e - vt) / zb
         return i_sys, e
 
-    def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
-        p = self.p
-        i_sys, e = self._current(v)
-        te = (e * np.conj(i_sys)).real * self.sbase / p.mbase
+    def _equations(self, v: VarView, p, ops) -> dict[str, np.ndarray]:
+        i_sys, e = self._current(v, p, ops)
+        te = (e * i_sys.conjugate()).real * self.sbase / p.mbase
         return {
             "delta": p.status * self.w_b * (v.omega - 1.0),
             "omega": p.status * (v.tm - te - p.D * (v.omega - 1.0)),
@@ -69,6 +69,12 @@ class GENCLS(Model):
             "vr": i_sys.real,
             "vi": i_sys.imag,
         }
+
+    def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
+        return self._equations(v, self.p, NP_OPS)
+
+    def residual_scalar(self, v, p, t: float) -> dict[str, float]:
+        return self._equations(v, p, PY_OPS)
 
     def mass(self) -> dict[str, np.ndarray]:
         return {"omega": 2.0 * self.p.H}

@@ -48,6 +48,7 @@ class GENROU(SubtransientMachine):
         "Td10", "Td20", "Tq10", "Tq20", "H", "D", "xd", "xq", "xd1", "xq1", "xd2", "xl",
         "S10", "S12")
     params = machine_params(dyr_params)
+    scalar_constants = ("gd1", "gq1", "gd2", "gq2", "gqd", "satA", "satB")
 
     def check(self) -> None:
         p = self.p
@@ -69,18 +70,17 @@ class GENROU(SubtransientMachine):
         return {"omega": 2.0 * p.H, "e1q": p.Td10, "e1d": p.Tq10, "psikd": p.Td20,
                 "psikq": p.Tq20}
 
-    def _flux(self, v: VarView) -> tuple[np.ndarray, np.ndarray]:
-        psi2d = self.gd1 * v.e1q + (1.0 - self.gd1) * v.psikd
-        psi2q = self.gq1 * v.e1d + (1.0 - self.gq1) * v.psikq
+    def _flux(self, v: VarView, k) -> tuple[np.ndarray, np.ndarray]:
+        psi2d = k.gd1 * v.e1q + (1.0 - k.gd1) * v.psikd
+        psi2q = k.gq1 * v.e1d + (1.0 - k.gq1) * v.psikq
         return psi2d, psi2q
 
-    def _rotor(self, v: VarView, i_d, i_q, psi2d, psi2q) -> dict[str, np.ndarray]:
-        p = self.p
-        se = quad_sat(np.sqrt(psi2d**2 + psi2q**2), self.satA, self.satB)
-        xadifd = (v.e1q + (p.xd - p.xd1) * (self.gd1 * i_d + self.gd2 * (v.e1q - v.psikd))
+    def _rotor(self, v: VarView, p, k, ops, i_d, i_q, psi2d, psi2q) -> dict[str, np.ndarray]:
+        se = quad_sat(ops.sqrt(psi2d * psi2d + psi2q * psi2q), k.satA, k.satB, ops)
+        xadifd = (v.e1q + (p.xd - p.xd1) * (k.gd1 * i_d + k.gd2 * (v.e1q - v.psikd))
                   + se * psi2d)
-        xaqi1q = (v.e1d + (p.xq - p.xq1) * (self.gq2 * (v.e1d - v.psikq) - self.gq1 * i_q)
-                  + se * self.gqd * psi2q)
+        xaqi1q = (v.e1d + (p.xq - p.xq1) * (k.gq2 * (v.e1d - v.psikq) - k.gq1 * i_q)
+                  + se * k.gqd * psi2q)
         return {
             "e1q": v.vf - xadifd,
             "e1d": -xaqi1q,

@@ -41,6 +41,7 @@ class GENSAL(SubtransientMachine):
     dyr_params: ClassVar[tuple[str, ...]] = (
         "Td10", "Td20", "Tq20", "H", "D", "xd", "xq", "xd1", "xd2", "xl", "S10", "S12")
     params = machine_params(dyr_params)
+    scalar_constants = ("k3d", "k4d", "k1d", "satA", "satB")
 
     def check(self) -> None:
         p = self.p
@@ -58,14 +59,13 @@ class GENSAL(SubtransientMachine):
         p = self.p
         return {"omega": 2.0 * p.H, "e1q": p.Td10, "psikd": p.Td20, "psi2q": p.Tq20}
 
-    def _flux(self, v: VarView) -> tuple[np.ndarray, np.ndarray]:
-        return self.k3d * v.e1q + self.k4d * v.psikd, v.psi2q
+    def _flux(self, v: VarView, k) -> tuple[np.ndarray, np.ndarray]:
+        return k.k3d * v.e1q + k.k4d * v.psikd, v.psi2q
 
-    def _rotor(self, v: VarView, i_d, i_q, psi2d, psi2q) -> dict[str, np.ndarray]:
-        p = self.p
+    def _rotor(self, v: VarView, p, k, ops, i_d, i_q, psi2d, psi2q) -> dict[str, np.ndarray]:
         dk = v.e1q - v.psikd - (p.xd1 - p.xl) * i_d
-        xadifd = (v.e1q + quad_sat_times_x(v.e1q, self.satA, self.satB)
-                  + (p.xd - p.xd1) * i_d + self.k1d * dk)
+        xadifd = (v.e1q + quad_sat_times_x(v.e1q, k.satA, k.satB, ops)
+                  + (p.xd - p.xd1) * i_d + k.k1d * dk)
         return {
             "e1q": v.vf - xadifd,
             "psikd": dk,

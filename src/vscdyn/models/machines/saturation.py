@@ -13,9 +13,12 @@ Saturation is disabled (``B = 0``) when either factor is zero (the usual "no dat
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from ...errors import CaseError
+from ..base import NP_OPS
 
 
 def quad_sat_coeffs(e1: np.ndarray, s1: np.ndarray, e2: np.ndarray, s2: np.ndarray,
@@ -42,12 +45,15 @@ def quad_sat_coeffs(e1: np.ndarray, s1: np.ndarray, e2: np.ndarray, s2: np.ndarr
     return A, B
 
 
-def quad_sat(x: np.ndarray, A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """``S(x) = B (x - A)^2 / x`` above ``A``, else 0 (``x`` > 0)."""
-    xs = np.maximum(x, 1e-6)
-    return np.where(x > A, B * (x - A) ** 2 / xs, 0.0)
+def quad_sat(x: np.ndarray, A: np.ndarray, B: np.ndarray, ops: Any = NP_OPS) -> np.ndarray:
+    """``S(x) = B (x - A)^2 / x`` above ``A``, else 0 (``x`` > 0). Arrays, or floats with
+    ``ops = PY_OPS``."""
+    d = x - A
+    return ops.where(x > A, B * (d * d) / ops.maximum(x, 1e-6), 0.0)
 
 
-def quad_sat_times_x(x: np.ndarray, A: np.ndarray, B: np.ndarray) -> np.ndarray:
+def quad_sat_times_x(x: np.ndarray, A: np.ndarray, B: np.ndarray,
+                     ops: Any = NP_OPS) -> np.ndarray:
     """``S(x) * x = B (x - A)^2`` above ``A``, else 0 (valid for any sign of ``x``)."""
-    return np.where(x > A, B * (x - A) ** 2, 0.0)
+    d = x - A
+    return ops.where(x > A, B * (d * d), 0.0)
