@@ -70,7 +70,8 @@ def _run(name: str, tf: float) -> dict:
 
 @pytest.fixture(scope="module")
 def runs() -> dict[str, dict]:
-    names, tfs = ["no_upfc", "ef_tef", "ef"], [12.0, 12.0, 3.0]  # ef: first swing only
+    # ef, ef_tef_series: first swings only
+    names, tfs = ["no_upfc", "ef_tef", "ef", "ef_tef_series"], [12.0, 12.0, 3.0, 3.0]
     ctx = get_context("fork") if hasattr(os, "fork") else get_context()
     with ProcessPoolExecutor(max_workers=2, mp_context=ctx) as pool:
         return dict(zip(names, pool.map(_run, names, tfs), strict=True))
@@ -80,25 +81,28 @@ def test_energy_damping_shortens_settling_and_speeds_energy_decay(runs):
     base, tef = runs["no_upfc"], runs["ef_tef"]
     for g in GENS:
         # without the UPFC G1's mode is barely damped (eigenvalue -0.03 /s): not settled in
-        # 12 s; with the controller (K_p = 0.5) both settle (10.3 s and 8.8 s measured)
+        # 12 s; with both channels of the controller both settle (9.2 s and 8.4 s measured)
         assert tef[g]["settling_time_s"] < 11.0
         assert tef[g]["settling_time_s"] < base[g]["settling_time_s"]
-    # the system energy decays about 5 times faster (0.46 /s against 0.08 /s measured)
+    # the system energy decays about 6 times faster (0.49 /s against 0.08 /s measured)
     assert tef["energy"]["decay_rate_per_s"] > 3.0 * base["energy"]["decay_rate_per_s"]
     assert tef["v_inj_max"] <= 0.2 + 1e-9  # within the series injection limit
 
 
 def test_first_negative_swings_against_the_paper(runs):
-    base, ef, tef = runs["no_upfc"], runs["ef"], runs["ef_tef"]
+    """First swing as PAPER_CASE.md defines it (from the first downward crossing of p0 after
+    clearing). Measured (MW): G1 160.7 without the UPFC, 95.4 with `ef`, 83.9 with `ef_tef`
+    (-47.8 %); G2 89.4, 88.3, 85.8 (-4.0 %). The series channel alone deepens G2's (94.3 MW):
+    the G2 mode is out of the series branch's reach, the bus-9 voltage (TEFSH) reaches it."""
+    base, ef, tef, ser = runs["no_upfc"], runs["ef"], runs["ef_tef"], runs["ef_tef_series"]
     red = {g: reduction_pct(base[g]["first_negative_swing_mw"],
                             tef[g]["first_negative_swing_mw"]) for g in GENS}
     print("first negative swing reductions with ef_tef (paper: G1 58 %, G2 60 %):", red)
-    # first swing as PAPER_CASE.md defines it (from the first downward crossing of p0 after
-    # clearing): holding L4's power makes G1's first swing shallower (160.7 MW without the
-    # UPFC, 95.4 with `ef`, 91.9 with `ef_tef` measured); G2's is hardly changed by a UPFC in
-    # L4 (89.4, 88.3, 94.3 MW: test_the_g2_mode_is_out_of_reach_from_l4 says why)
-    assert tef["G1"]["first_negative_swing_mw"] < base["G1"]["first_negative_swing_mw"]
+    for g in GENS:
+        assert tef[g]["first_negative_swing_mw"] < base[g]["first_negative_swing_mw"], g
     assert ef["G1"]["first_negative_swing_mw"] < base["G1"]["first_negative_swing_mw"]
+    assert tef["G1"]["first_negative_swing_mw"] < ef["G1"]["first_negative_swing_mw"]
+    assert ser["G2"]["first_negative_swing_mw"] > tef["G2"]["first_negative_swing_mw"]
     assert all(math.isfinite(r) for r in red.values())
 
 
@@ -119,7 +123,7 @@ def test_matrix_pencil_agrees_with_eigenvalues_in_paper3m():
         assert est.freq_hz == pytest.approx(lam["freq_hz"], rel=0.02), g
 
 
-def test_tuning_rule_picks_the_documented_gain():
+def test_tuning_rules_pick_the_documented_gains():
     """The eigenvalue sweep of the TEF gain (detailed machines): the G1 mode's damping rises
     to an optimum and falls again, and the knee rule gives the gain TEF_PARAMS uses."""
     tun = D.tune_tef("detailed", swings=False)
@@ -128,22 +132,31 @@ def test_tuning_rule_picks_the_documented_gain():
     assert 0 < k_max < len(z) - 1  # an interior optimum (at K_p = 1.0, 0.151, measured)
     assert z[0] < 0  # without the damping signal the UPFC leaves the G1 mode unstable
     assert tun["chosen"] == D.TEF_PARAMS["K_p"]
-    assert tun["zeta_chosen"] >= D.KNEE * max(z)
+    # the shunt channel (K_v) beside it: the G2 mode's damping rises to an optimum and falls
+    sh = D.tune_tefsh("detailed", swings=False)
+    z2 = [e["modes"]["G2"]["damping_ratio"] for e in sh["eigen"]]
+    assert z2[0] < max(z2) and z2[-1] < max(z2)  # 0.0439, 0.0477 at K_v = 1, 0.0462 at 8
+    assert sh["chosen"] == D.TEFSH_PARAMS["K_v"]
 
 
 def test_choose_gain_on_a_known_curve():
     gains = [4.0, 0.0, 1.0, 0.5, 2.0]  # unsorted on purpose
-    zeta = [0.2, -0.1, 1.0, 0.95, 0.5]
+    zeta = [0.2, -0.1, 1.0, 0.95, 0.5]  # gains over K = 0: 0.3, 1.1, 1.05, 0.6
     assert gains[D.choose_gain(gains, zeta, knee=0.9)] == 0.5
     assert gains[D.choose_gain(gains, zeta, knee=0.99)] == 1.0
+    assert gains[D.choose_gain(gains, [0.0, 0.1, -0.2, -0.3, -0.4])] == 0.0  # nothing helps
 
 
-def test_the_g2_mode_is_out_of_reach_from_l4():
-    """The mode sensitivities to a small damping gain: G1's mode moves, G2's does not (TEF:
-    1.53 against 0.0025 /s per unit gain, POD: 0.89 against 0.022, measured), which is why
-    no controller on L4 reaches the paper's 60 % for G2 (report.md)."""
+def test_the_g2_mode_is_out_of_reach_of_l4s_power():
+    """The mode sensitivities to a small damping gain: modulating L4's power moves G1's mode,
+    hardly G2's (TEF: 1.53 against 0.0025 /s per unit gain, POD: 0.89 against 0.022,
+    measured); the bus-9 voltage channel reaches G2's mode 13 times better than TEF (0.033)
+    and damps it (real part of the residue < 0). Why the paper's 60 % for G2 stays out of
+    reach (report.md)."""
     r = D.mode_residues("detailed")
     for ctrl, share in (("TEF", 0.01), ("POD", 0.05)):
         assert r[ctrl]["G2"]["abs"] < share * r[ctrl]["G1"]["abs"], ctrl
-    # TEF adds damping to the G1 mode: its residue points into the left half plane
+    # TEF adds damping to the G1 mode, TEFSH to the G2 mode
     assert r["TEF"]["G1"]["real"] < 0
+    assert r["TEFSH"]["G2"]["real"] < 0
+    assert r["TEFSH"]["G2"]["abs"] > 5 * r["TEF"]["G2"]["abs"]

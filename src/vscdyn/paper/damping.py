@@ -67,7 +67,13 @@ TARGET = f"upfc.{UPFC_NAME}"
 #: 1.0, measured). Limits well inside the UPFC's rating.
 TEF_PARAMS: dict[str, float] = {"K_p": 0.5, "K_q": 0.0, "T_w": 0.05, "T_v": 0.05,
                                 "dp_max": 0.5, "dq_max": 0.3}
-#: the tuning rule: the smallest gain with at least this share of the largest damping ratio
+#: TEFSH, the shunt (bus-9 voltage) channel of the same energy law: the gain
+#: :func:`tune_tefsh` chooses (the knee of the G2 mode's damping-ratio gain, with TEF at the
+#: K_p above: 0.0439 -> 0.0477 at K_v = 1, the sweep's largest); the offset of the voltage
+#: reference limited to 0.1 pu, its leak 2 s (well above the swing periods)
+TEFSH_PARAMS: dict[str, float] = {"K_v": 1.0, "T_r": 2.0, "dv_max": 0.1}
+#: the tuning rule: the smallest gain that buys at least this share of the sweep's largest
+#: damping-ratio gain over the zero gain
 KNEE = 0.9
 #: POD: lead-lags from :func:`pod_phase_design` (92 deg at the G1 mode, detailed machines), gain
 #: from the eigenvalue sweep
@@ -84,15 +90,21 @@ class DampingScenario:
     base: str
     controller: str  # "TEF" or "POD"
     params: dict[str, float] = field(default_factory=dict)
+    #: parameters of the shunt channel TEFSH acting beside the controller (None: without)
+    shunt: dict[str, float] | None = None
 
 
 DAMPING_SCENARIOS: dict[str, DampingScenario] = {s.name: s for s in (
     DampingScenario("ef_tef", "UPFC, energy-function control (eq. 16) + energy-function "
-                    "damping (TEF, issue 6)", "ef", "TEF", TEF_PARAMS),
+                    "damping of both branches (TEF on L4's power, TEFSH on bus 9's voltage)",
+                    "ef", "TEF", TEF_PARAMS, TEFSH_PARAMS),
+    DampingScenario("ef_tef_series", "UPFC, energy-function control + energy-function damping "
+                    "of the series branch only (TEF)", "ef", "TEF", TEF_PARAMS),
     DampingScenario("ef_pod", "UPFC, energy-function control + conventional POD on L6's power",
                     "ef", "POD", POD_PARAMS),
     DampingScenario("pi_tef", "UPFC, conventional PI current control + energy-function "
-                    "damping (TEF)", "pi", "TEF", TEF_PARAMS),
+                    "damping of both branches (TEF + TEFSH)", "pi", "TEF", TEF_PARAMS,
+                    TEFSH_PARAMS),
 )}
 
 
@@ -114,7 +126,10 @@ def damping_record(controller: str, params: dict[str, float], name: str = "D1") 
         prm = {"r": POD_LINE["r"], "x": POD_LINE["x"], **params}
         attrs = {"bus": POD_LINE["bus"], "node": POD_LINE["node"], "target": TARGET}
         return DynRecord("POD", name, {**prm, "_attrs": attrs})
-    raise CaseError(f"unknown damping controller {controller!r}; use 'TEF' or 'POD'")
+    if controller == "TEFSH":
+        attrs = {"bus": UPFC_BUS, "target": TARGET}
+        return DynRecord("TEFSH", name, {**params, "_attrs": attrs})
+    raise CaseError(f"unknown damping controller {controller!r}; use 'TEF', 'TEFSH' or 'POD'")
 
 
 def damping_case(name: str, machines: str = "classical", **params: float) -> Case:
@@ -123,18 +138,24 @@ def damping_case(name: str, machines: str = "classical", **params: float) -> Cas
     sc = get(name)
     case = scenario_case(sc.base, machines)
     case.dynamics.append(damping_record(sc.controller, {**sc.params, **params}))
+    if sc.shunt is not None:
+        case.dynamics.append(damping_record("TEFSH", sc.shunt, name="D2"))
     return case
 
 
 def build_case_with(base: str, machines: str, controller: str | None,
-                    params: dict[str, float]) -> Built:
-    """Build UPFC scenario ``base`` with a damping ``controller`` (None: without)."""
-    if controller is None:
+                    params: dict[str, float], shunt: dict[str, float] | None = None) -> Built:
+    """Build UPFC scenario ``base`` with a damping ``controller`` (None: without) and, with
+    ``shunt`` (TEFSH parameters), the shunt channel beside it."""
+    if controller is None and shunt is None:
         from .scenarios import build_scenario
 
         return build_scenario(base, machines)
     case = scenario_case(base, machines)
-    case.dynamics.append(damping_record(controller, params))
+    if controller is not None:
+        case.dynamics.append(damping_record(controller, params))
+    if shunt is not None:
+        case.dynamics.append(damping_record("TEFSH", shunt, name="D2"))
     upf = upfc_power_flow(case)
     return build(upf.case, upf, make_models(upf.case))
 
@@ -142,7 +163,7 @@ def build_case_with(base: str, machines: str, controller: str | None,
 def build_damping_scenario(name: str, machines: str = "classical", **params: float) -> Built:
     """Power flow with the UPFC, models and an initialised system (as ``build_scenario``)."""
     sc = get(name)
-    return build_case_with(sc.base, machines, sc.controller, {**sc.params, **params})
+    return build_case_with(sc.base, machines, sc.controller, {**sc.params, **params}, sc.shunt)
 
 
 def damping_events(name: str) -> list:
@@ -212,7 +233,8 @@ def run_damping(out_dir: str | os.PathLike, machines: str | None = None, *, dt: 
     res = _parallel([(_work, (n, machines, dt, tf)) for n in names], workers)
     runs = dict(zip(names, res, strict=True))
     m: dict[str, Any] = {"machines": machines, "dt_s": dt, "tf_s": tf,
-                         "params": {k: {"controller": s.controller, "base": s.base, **s.params}
+                         "params": {k: {"controller": s.controller, "base": s.base, **s.params,
+                                        **({"shunt": s.shunt} if s.shunt else {})}
                                     for k, s in DAMPING_SCENARIOS.items()},
                          "scenarios": {n: {**r["metrics"], "energy": r["energy"],
                                            "status": r["status"], "upfc": r["upfc"]}
@@ -223,6 +245,8 @@ def run_damping(out_dir: str | os.PathLike, machines: str | None = None, *, dt: 
     if tuning:
         m["tuning"] = tune_tef(machines, workers=workers)
         tuning_figure(m["tuning"], os.path.join(out, "fig_tuning.png"))
+        m["tuning_shunt"] = tune_tefsh(machines, workers=workers)
+        tuning_figure(m["tuning_shunt"], os.path.join(out, "fig_tuning_shunt.png"))
         m["tuning_pod"] = {"design": pod_phase_design(machines),
                            "eigen": eigen_sweep((0.05, 0.1, 0.2, 0.4, 0.8), machines,
                                                 controller="POD")}
@@ -309,6 +333,12 @@ def report_section(m: dict[str, Any]) -> list[str]:
                   f"ratio {tun['zeta_chosen']:.3f} (largest {tun.get('zeta_max', math.nan):.3f}"
                   f" at K_p = {tun.get('gain_at_zeta_max', math.nan):.3g}); figure "
                   "`fig_tuning.png` (damping ratios and 3-s first swings against the gain)."]
+    tsh = m.get("tuning_shunt")
+    if tsh:
+        lines += ["", f"TEFSH gain chosen (TEF at its K_p beside it): K_v = {tsh['chosen']:.3g} "
+                  f"1/s, the {tsh['rule']}: G2-mode damping ratio {tsh['zeta_chosen']:.4f} "
+                  f"(largest {tsh['zeta_max']:.4f} at K_v = {tsh['gain_at_zeta_max']:.3g}); "
+                  "figure `fig_tuning_shunt.png`."]
     pod = m.get("tuning_pod")
     if pod:
         d = pod["design"]
@@ -394,22 +424,31 @@ def _em_modes(built: Built) -> dict[str, dict[str, float]]:
     return out
 
 
+def _sweep_case(base: str, machines: str, controller: str, k: float,
+                params: dict[str, float] | None) -> Built:
+    """``base`` with ``controller``'s gain set to ``k``; ``TEFSH`` sweeps act beside ``TEF``
+    at :data:`TEF_PARAMS`."""
+    if controller == "TEFSH":
+        return build_case_with(base, machines, "TEF", TEF_PARAMS,
+                               {**(params or TEFSH_PARAMS), "K_v": float(k)})
+    key = "K_p" if controller == "TEF" else "K"
+    prm = dict(params or (TEF_PARAMS if controller == "TEF" else POD_PARAMS))
+    return build_case_with(base, machines, controller, {**prm, key: float(k)})
+
+
 def eigen_sweep(gains: Sequence[float], machines: str = "classical", base: str = "ef",
                 controller: str = "TEF", params: dict[str, float] | None = None
                 ) -> list[dict[str, Any]]:
-    """Electromechanical modes (per generator) against the controller gain."""
-    key = "K_p" if controller == "TEF" else "K"
-    prm = dict(params or (TEF_PARAMS if controller == "TEF" else POD_PARAMS))
-    out = []
-    for k in gains:
-        built = build_case_with(base, machines, controller, {**prm, key: float(k)})
-        out.append({"gain": float(k), "modes": _em_modes(built)})
-    return out
+    """Electromechanical modes (per generator) against the gain of ``controller`` (``TEF``:
+    ``K_p``; ``TEFSH``: ``K_v``, beside TEF; ``POD``: ``K``)."""
+    return [{"gain": float(k), "modes": _em_modes(_sweep_case(base, machines, controller, k,
+                                                              params))} for k in gains]
 
 
 def _first_swings(base: str, machines: str, controller: str | None, params: dict[str, float],
-                  tf: float, dt: float) -> dict[str, float]:
-    built = build_case_with(base, machines, controller, params)
+                  tf: float, dt: float, shunt: dict[str, float] | None = None
+                  ) -> dict[str, float]:
+    built = build_case_with(base, machines, controller, params, shunt)
     res = simulate(built, tf, [fault()], dt=dt, **_sim_options())
     return {g: first_negative_swing(res.t, res[f"gen.{g}.p"], T_ON, T_OFF).depth_mw
             for g in GENERATORS}
@@ -426,53 +465,80 @@ def swing_sweep(gains: Sequence[float], machines: str = "classical", base: str =
 
 
 def choose_gain(gains: Sequence[float], zeta: Sequence[float], knee: float = KNEE) -> int:
-    """Index of the smallest gain whose damping ratio is at least ``knee`` times the largest
-    (the knee of the damping curve: beyond it more gain buys little damping and a deeper first
-    swing, since the modulation itself enters the machines' electrical power)."""
+    """Index of the smallest gain that buys at least ``knee`` of the largest damping-ratio gain
+    over the smallest gain of the sweep (zero: without the controller). Beyond this knee more
+    gain buys little damping and costs first swing, since the modulation itself enters the
+    machines' electrical power."""
+    g = np.asarray(gains, dtype=float)
     z = np.asarray(zeta, dtype=float)
-    top = float(np.max(z))
-    if top <= 0:
-        return int(np.argmax(z))
-    order = np.argsort(np.asarray(gains, dtype=float))
-    return int(next(i for i in order if z[i] >= knee * top))
+    order = np.argsort(g)
+    gain_z = z - z[order[0]]
+    top = float(np.max(gain_z))
+    if top <= 0:  # no gain helps: the smallest
+        return int(order[0])
+    return int(next(i for i in order if gain_z[i] >= knee * top))
 
 
-def tune_tef(machines: str, gains: Sequence[float] = (0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 4.0),
-             workers: int | None = None, swings: bool = True) -> dict[str, Any]:
-    """Eigen and swing sweeps of the TEF gain; the chosen gain is the knee of the G1 mode's
-    damping ratio (:func:`choose_gain`; the UPFC in L4 has no hold on the G2 mode, see
-    :func:`mode_residues`)."""
-    eig = eigen_sweep(gains, machines)
-    z = [e["modes"]["G1"]["damping_ratio"] for e in eig]
+def _tuning(controller: str, mode: str, gains: Sequence[float], machines: str,
+            workers: int | None, swings: bool) -> dict[str, Any]:
+    eig = eigen_sweep(gains, machines, controller=controller)
+    z = [e["modes"][mode]["damping_ratio"] for e in eig]
     k = choose_gain(gains, z)
-    out: dict[str, Any] = {"machines": machines, "eigen": eig, "chosen": eig[k]["gain"],
-                           "zeta_chosen": z[k], "zeta_max": float(max(z)),
+    out: dict[str, Any] = {"machines": machines, "controller": controller, "mode": mode,
+                           "eigen": eig, "chosen": eig[k]["gain"], "zeta_chosen": z[k],
+                           "zeta_max": float(max(z)),
                            "gain_at_zeta_max": eig[int(np.argmax(z))]["gain"],
-                           "rule": f"smallest gain with a G1-mode damping ratio >= {KNEE:g} x "
-                                   "the sweep's largest"}
+                           "rule": f"smallest gain that buys >= {KNEE:g} of the sweep's largest "
+                                   f"gain in the {mode}-mode damping ratio"}
     if swings:
-        jobs = [(_first_swings, ("ef", machines, "TEF", {**TEF_PARAMS, "K_p": float(k)},
-                                 3.0, DT)) for k in gains]
+        def job(kk: float) -> tuple:
+            if controller == "TEFSH":
+                return ("ef", machines, "TEF", TEF_PARAMS, 3.0, DT,
+                        {**TEFSH_PARAMS, "K_v": float(kk)})
+            return ("ef", machines, "TEF", {**TEF_PARAMS, "K_p": float(kk)}, 3.0, DT)
+
+        jobs = [(_first_swings, job(kk)) for kk in gains]
         jobs.append((_first_swings, ("no_upfc", machines, None, {}, 3.0, DT)))
         res = _parallel(jobs, workers)
-        out["swing"] = [{"gain": float(k), "first_negative_swing_mw": r}
-                        for k, r in zip(gains, res[:-1], strict=True)]
+        out["swing"] = [{"gain": float(kk), "first_negative_swing_mw": r}
+                        for kk, r in zip(gains, res[:-1], strict=True)]
         out["no_upfc_swing"] = res[-1]
     return out
 
 
+def tune_tef(machines: str, gains: Sequence[float] = (0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 4.0),
+             workers: int | None = None, swings: bool = True) -> dict[str, Any]:
+    """Eigen and swing sweeps of the TEF gain ``K_p`` (series branch alone); the chosen gain
+    is the knee of the G1 mode's damping ratio (:func:`choose_gain`; the series branch has no
+    hold on the G2 mode, see :func:`mode_residues`)."""
+    return _tuning("TEF", "G1", gains, machines, workers, swings)
+
+
+def tune_tefsh(machines: str, gains: Sequence[float] = (0.0, 0.5, 1.0, 2.0, 4.0, 8.0),
+               workers: int | None = None, swings: bool = True) -> dict[str, Any]:
+    """Eigen and swing sweeps of the shunt channel's gain ``K_v`` (TEF at :data:`TEF_PARAMS`
+    beside it); the chosen gain is the knee of the G2 mode's damping ratio."""
+    return _tuning("TEFSH", "G2", gains, machines, workers, swings)
+
+
 def mode_residues(machines: str = "detailed", base: str = "ef", eps: float = 0.02
                   ) -> dict[str, dict[str, Any]]:
-    """How far a controller on L4 reaches each generator's mode: the mode's sensitivity to a
-    small gain of each damping controller, ``R = (lambda(eps) - lambda(0)) / eps`` (1/s per unit
-    gain; the open-loop residue of the loop, up to the controller's own transfer function),
-    for ``TEF`` (the angle-rate signal) and ``POD`` (L6's power, lead-lags neutral)."""
+    """How far each damping channel reaches each generator's mode: the mode's sensitivity to a
+    small gain, ``R = (lambda(eps) - lambda(0)) / eps`` (1/s per unit gain; the open-loop
+    residue of the loop up to the controller's own transfer function), for ``TEF`` (L4's
+    power from the angle rate), ``TEFSH`` (bus 9's voltage from the reactive injection, TEF
+    absent) and ``POD`` (L4's power from L6's power, lead-lags neutral)."""
     out: dict[str, dict[str, Any]] = {}
-    for ctrl, key, prm in (("TEF", "K_p", TEF_PARAMS),
+    for ctrl, key, prm in (("TEF", "K_p", TEF_PARAMS), ("TEFSH", "K_v", TEFSH_PARAMS),
                            ("POD", "K", {**POD_PARAMS, "T1": 0.1, "T2": 0.1, "T3": 0.1,
                                          "T4": 0.1})):
-        l0 = _em_modes(build_case_with(base, machines, ctrl, {**prm, key: 0.0}))
-        l1 = _em_modes(build_case_with(base, machines, ctrl, {**prm, key: eps}))
+        if ctrl == "TEFSH":
+            def mk(k: float) -> Built:
+                return build_case_with(base, machines, None, {}, {**TEFSH_PARAMS, "K_v": k})
+        else:
+            def mk(k: float, ctrl: str = ctrl, key: str = key, prm: dict = prm) -> Built:
+                return build_case_with(base, machines, ctrl, {**prm, key: k})
+        l0, l1 = _em_modes(mk(0.0)), _em_modes(mk(eps))
         out[ctrl] = {}
         for g in GENERATORS:
             r = (complex(l1[g]["real"], l1[g]["imag"]) - complex(l0[g]["real"], l0[g]["imag"]))
@@ -493,11 +559,13 @@ def tuning_figure(tun: dict[str, Any], path: str) -> str:
     from .figures import _save
 
     g = [e["gain"] for e in tun["eigen"]]
+    shunt = tun.get("controller") == "TEFSH"
+    xlabel = "K_v (1/s), TEF beside it" if shunt else "K_p (pu power per rad/s)"
     fig, ax = plt.subplots(1, 2, figsize=(10, 3.8))
     for gen, st in (("G1", "o-"), ("G2", "s--")):
         ax[0].plot(g, [e["modes"][gen]["damping_ratio"] for e in tun["eigen"]], st,
                    label=f"{gen} mode")
-    ax[0].set_xlabel("K_p (pu power per rad/s)")
+    ax[0].set_xlabel(xlabel)
     ax[0].set_ylabel("damping ratio (eigenvalues)")
     if "swing" in tun:
         gs = [s["gain"] for s in tun["swing"]]
@@ -507,14 +575,14 @@ def tuning_figure(tun: dict[str, Any], path: str) -> str:
             if tun.get("no_upfc_swing"):
                 ax[1].axhline(tun["no_upfc_swing"][gen], color=c, lw=0.8,
                               label=f"{gen} without UPFC")
-    ax[1].set_xlabel("K_p (pu power per rad/s)")
+    ax[1].set_xlabel(xlabel)
     ax[1].set_ylabel("first negative swing (MW)")
     for a in ax:
         a.axvline(tun["chosen"], color="k", lw=0.8, ls=":")
         a.grid(alpha=0.3)
         a.legend()
-    fig.suptitle(f"TEF tuning on paper3m ({tun['machines']} machines), chosen K_p = "
-                 f"{tun['chosen']:.3g}")
+    fig.suptitle(f"{'TEFSH' if shunt else 'TEF'} tuning on paper3m ({tun['machines']} "
+                 f"machines), chosen {'K_v' if shunt else 'K_p'} = {tun['chosen']:.3g}")
     fig.tight_layout()
     _save(fig, path)
     plt.close(fig)
@@ -606,7 +674,7 @@ def _trace_figures(out: str, series: dict[str, dict[str, np.ndarray]]) -> None:
     plt.close(fig)
 
 
-__all__ = ["DAMPING_SCENARIOS", "DampingScenario", "POD_PARAMS", "TEF_PARAMS",
+__all__ = ["DAMPING_SCENARIOS", "DampingScenario", "POD_PARAMS", "TEFSH_PARAMS", "TEF_PARAMS",
            "append_report", "build_damping_scenario", "damping_case", "damping_events",
            "eigen_sweep", "energy_metrics", "lead_lag_design", "pod_phase_design", "report_rows",
            "report_section", "run_damping", "run_damping_scenario", "swing_sweep",

@@ -5,5 +5,6 @@ controller ``TEF`` and the conventional ``POD``; and the ideal series power inje
 from .pod import POD
 from .series_injection import SERIESINJ
 from .tef import TEF
+from .tef_shunt import TEFSH
 
-__all__ = ["POD", "SERIESINJ", "TEF"]
+__all__ = ["POD", "SERIESINJ", "TEF", "TEFSH"]

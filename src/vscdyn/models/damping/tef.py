@@ -20,7 +20,8 @@ draws ``P_L + losses + j Q_i`` from ``i``. With lossless converters whose DC lin
     dW/dt = -dP_L * d(theta_i - theta_j)/dt + dQ_L * d(ln V_j)/dt + dQ_i * d(ln V_i)/dt  (2)
 
 The shunt converter's voltage control holds ``V_i`` (its integral action leaves ``dV_i/dt``
-small), so the last term is neglected. ``dP_L`` and ``dQ_L`` are the inputs. Within the
+small), so this model neglects the last term; :mod:`.tef_shunt` (``TEFSH``) uses it, by moving
+the voltage reference. ``dP_L`` and ``dQ_L`` are the inputs. Within the
 limits ``|dP_L| <= dp_max``, ``|dQ_L| <= dq_max`` the most negative ``dW/dt`` of (2) is the
 bang-bang law ``dP_L = dp_max sgn(w_ij)``, ``dQ_L = -dq_max sgn(nu_j)`` with
 ``w_ij = d(theta_i - theta_j)/dt`` and ``nu_j = d(ln V_j)/dt``; the controller uses its
