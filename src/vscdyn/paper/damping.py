@@ -325,7 +325,8 @@ def report_section(m: dict[str, Any]) -> list[str]:
               "part), decay rate of its upper envelope from 0.2 s after clearing. Reductions: "
               "`100 (no_upfc - scenario) / no_upfc`; the paper's values in brackets."]
     lines += ["", *_verdicts(m)]
-    lines += _reach_lines(m.get("mode_residues"), m.get("reductions_pct", {}))
+    lines += _reach_lines(m.get("mode_residues"), m.get("reductions_pct", {}),
+                          m.get("tuning_shunt"))
     tun = m.get("tuning")
     if tun:
         lines += ["", f"TEF gain chosen: K_p = {tun['chosen']:.3g} pu/(rad/s), the "
@@ -376,8 +377,9 @@ def _verdicts(m: dict[str, Any]) -> list[str]:
     return out
 
 
-def _reach_lines(res: dict[str, Any] | None, red: dict[str, Any]) -> list[str]:
-    """Why G2's swing stays out of reach: the modes' residues for the two controllers."""
+def _reach_lines(res: dict[str, Any] | None, red: dict[str, Any],
+                 tun_sh: dict[str, Any] | None = None) -> list[str]:
+    """Why G2's swing stays out of reach: the modes' residues for the damping channels."""
     if not res:
         return []
     t, p = res["TEF"], res["POD"]
@@ -385,18 +387,30 @@ def _reach_lines(res: dict[str, Any] | None, red: dict[str, Any]) -> list[str]:
           if n in DAMPING_SCENARIOS and r.get("G2", {}).get("first_negative_swing") is not None]
     spread = (f"{min(g2):+.0f} % to {max(g2):+.0f} % in the runs above" if g2
               else "a few per cent either way")
-    return ["", "Why the G2 goal is out of reach from L4: the sensitivity of each mode to a small "
-            "damping gain (`mode_residues`, 1/s per unit gain, linearised `ef` case) is "
-            f"|R| = {t['G1']['abs']:.3g} (G1 mode, {t['G1']['freq_hz']:.2f} Hz) against "
-            f"{t['G2']['abs']:.2g} (G2 mode, {t['G2']['freq_hz']:.2f} Hz) for TEF, and "
-            f"{p['G1']['abs']:.3g} against {p['G2']['abs']:.2g} for the POD on L6's power. "
-            "The G2 mode is all but unobservable and uncontrollable from the UPFC's place in this "
-            "case, so no gain of either controller moves it (its eigenvalue stays put over the "
-            "whole gain sweep): what changes G2's first swing is the coupling through G1's swing "
-            f"and the modulation's own share of G2's power ({spread}). "
-            "The 60 % of the paper for G2 is not reachable with a UPFC in L4 "
-            "of this case within its 0.2 pu injection limit; the pre-fault point already uses "
-            "0.13 pu of it to cancel the series transformer's reactance."]
+    text = [
+        "Why the G2 goal is out of reach from L4: the sensitivity of each mode to a small "
+        "damping gain (`mode_residues`, 1/s per unit gain, linearised `ef` case) is "
+        f"|R| = {t['G1']['abs']:.3g} (G1 mode, {t['G1']['freq_hz']:.2f} Hz) against "
+        f"{t['G2']['abs']:.2g} (G2 mode, {t['G2']['freq_hz']:.2f} Hz) for TEF, and "
+        f"{p['G1']['abs']:.3g} against {p['G2']['abs']:.2g} for the POD on L6's power.",
+        "Through L4's power the G2 mode is all but unobservable and uncontrollable from the "
+        "UPFC's place in this case (its eigenvalue stays put over the whole TEF gain sweep)."]
+    if "TEFSH" in res:
+        sh = res["TEFSH"]
+        text.append(
+            f"The bus-9 voltage reaches it better: the shunt channel TEFSH has |R| = "
+            f"{sh['G2']['abs']:.2g} on the G2 mode (and {sh['G1']['abs']:.2g} on G1's), which "
+            "is what lets `ef_tef` and `pi_tef` reduce G2's first swing at all "
+            "(`ef_tef_series`, without it, deepens it)" + (
+                f"; even so the G2 mode's damping ratio rises only from "
+                f"{tun_sh['eigen'][0]['modes']['G2']['damping_ratio']:.3f} to "
+                f"{tun_sh['zeta_chosen']:.3f}." if tun_sh else "."))
+    text.append(
+        f"G2's first swing moves by a few per cent ({spread}). The paper's 60 % for G2 is not "
+        "reachable with a UPFC in L4 of this case within its limits (0.2 pu series injection, "
+        "of which the pre-fault point already uses 0.13 pu to cancel the series transformer's "
+        "reactance; 1 pu shunt current).")
+    return ["", " ".join(text)]
 
 
 def append_report(out_dir: str, m: dict[str, Any]) -> str:
