@@ -45,7 +45,8 @@ def _compare(ax: Any, series: dict[str, dict[str, np.ndarray]], key: str,
     ax.set_xlabel("time (s)")
     ax.set_ylabel(ylabel)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    if ax.get_legend_handles_labels()[0]:  # a subset of the scenarios may leave it empty
+        ax.legend(fontsize=8)
 
 
 def make_figures(out_dir: str, series: dict[str, dict[str, np.ndarray]]) -> list[str]:
