@@ -26,12 +26,37 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from scipy.linalg.lapack import dgetrf as _getrf
+from scipy.linalg.lapack import dgetrs as _getrs
 
 from ..errors import SimulationError
 from .system import System
 
 GAMMA = 2.0 - np.sqrt(2.0)
 D_TRBDF2 = GAMMA / 2.0
+
+
+#: up to this many variables the iteration matrix is factored as a dense matrix (LAPACK), above
+#: by SuperLU
+DENSE_LU_MAX = 200
+
+
+class DenseLU:
+    """LU factors of a dense matrix with the ``solve`` of scipy's SuperLU object; LAPACK's
+    getrf/getrs called directly (``scipy.linalg.lu_solve``'s checks cost more than the solve
+    at this size). Raises RuntimeError for an exactly singular matrix, as ``splu`` does."""
+
+    def __init__(self, A: np.ndarray):
+        lu, piv, info = _getrf(A, overwrite_a=True)
+        if info > 0:
+            raise RuntimeError(f"Factor is exactly singular (pivot {info - 1} is zero)")
+        if info < 0:  # pragma: no cover
+            raise ValueError(f"getrf: illegal argument {-info}")
+        self._lu, self._piv = lu, piv
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        x, info = _getrs(self._lu, self._piv, b)
+        return x
 
 
 @dataclass
@@ -70,11 +95,17 @@ class Newton:
         self.eta = 1.0
 
     def _factor(self, sys: System, z: np.ndarray, t: float, dh: float) -> None:
-        J = sys.jacobian(z, t)
-        self.counters.njev += 1
-        A = (sp.diags(sys.M) - dh * J).tocsc()
         try:
-            self.lu = spla.splu(A)
+            if sys.nz <= DENSE_LU_MAX:
+                A = sys.jacobian_dense(z, t)
+                self.counters.njev += 1
+                A *= -dh
+                A.flat[:: sys.nz + 1] += sys.M  # M - dh J
+                self.lu = DenseLU(A)
+            else:
+                J = sys.jacobian(z, t)
+                self.counters.njev += 1
+                self.lu = spla.splu((sp.diags(sys.M) - dh * J).tocsc())
         except RuntimeError as exc:  # singular
             raise SimulationError(
                 f"singular iteration matrix at t = {t:.6g} s ({exc}); an island without a "

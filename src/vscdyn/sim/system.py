@@ -105,6 +105,8 @@ class System:
         self.refresh_mass()
         self.J_net = sp.csr_matrix((self.nz, self.nz))
         self._J_dense: np.ndarray | None = None
+        self._net_coo = self.J_net.tocoo()
+        self._jflat: np.ndarray | None = None  # flat (row, col) of every block derivative
 
     # ------------------------------------------------------------------ mass
     def refresh_mass(self) -> None:
@@ -128,6 +130,7 @@ class System:
         vals = np.concatenate([-G, B, -B, -G])
         self.J_net = sp.csr_matrix((vals, (rows, cols)), shape=(self.nz, self.nz))
         self._J_dense = self.J_net.toarray() if self.nz <= DENSE_NET_MAX else None
+        self._net_coo = self.J_net.tocoo()
         self.Y = sp.csr_matrix(Y)
 
     def voltages(self, z: np.ndarray) -> np.ndarray:
@@ -294,7 +297,38 @@ class System:
                 "paths of contract rule 9 must be the same equations")
 
     def jacobian(self, z: np.ndarray, t: float) -> sp.csc_matrix:
-        """``dF/dz``: the network block exactly, each model by forward differences.
+        """``dF/dz``: the network block exactly, each model by forward differences
+        (:meth:`_block_derivatives`)."""
+        coo = self._net_coo
+        rows, cols, vals = [coo.row], [coo.col], [coo.data]
+        for b, dR in self._block_derivatives(z, t):
+            # dR[j, k, i] = d R_j / d u_k for instance i
+            nzm = dR != 0.0
+            r_idx = np.broadcast_to(b.gidx[:, None, :], dR.shape)
+            c_idx = np.broadcast_to(b.gidx[None, :, :], dR.shape)
+            rows.append(r_idx[nzm])
+            cols.append(c_idx[nzm])
+            vals.append(dR[nzm])
+        J = sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                          shape=(self.nz, self.nz))
+        return J.tocsc()
+
+    def jacobian_dense(self, z: np.ndarray, t: float) -> np.ndarray:
+        """:meth:`jacobian` as a dense array (for small systems, where building the sparse
+        matrix costs more than the differences)."""
+        nz = self.nz
+        if self._jflat is None:
+            self._jflat = np.concatenate(
+                [(b.gidx[:, None, :] * nz + b.gidx[None, :, :]).ravel() for b in self.blocks]
+                + [np.zeros(0, dtype=np.int64)])
+        vals = [dR.ravel() for _b, dR in self._block_derivatives(z, t)]
+        J = np.bincount(self._jflat, np.concatenate(vals + [np.zeros(0)]),
+                        minlength=nz * nz).reshape(nz, nz)
+        J += self.J_net.toarray() if self._J_dense is None else self._J_dense
+        return J
+
+    def _block_derivatives(self, z: np.ndarray, t: float) -> list[tuple[Block, np.ndarray]]:
+        """Per block, ``dR[j, k, i] = d R_j / d u_k`` of instance ``i`` by forward differences.
 
         All perturbations of a block are evaluated in one residual call: the local array gets a
         middle axis, ``(n_local, 1 + n_local, n_inst)``, slice 0 unperturbed and slice ``k + 1``
@@ -302,8 +336,7 @@ class System:
         shape). The first time, the result is compared with one call per variable; a model
         whose residual does not broadcast falls back to that loop.
         """
-        coo = self.J_net.tocoo()
-        rows, cols, vals = [coo.row], [coo.col], [coo.data]
+        out = []
         for b in self.blocks:
             u0 = z[b.gidx]
             h = 1e-7 * np.maximum(1.0, np.abs(u0))  # (n_local, n_inst)
@@ -317,16 +350,8 @@ class System:
                     dR = dR if ok else ref
             else:
                 dR = self._fd_loop(b, u0, h, t)
-            # dR[j, k, i] = d R_j / d u_k for instance i
-            nzm = dR != 0.0
-            r_idx = np.broadcast_to(b.gidx[:, None, :], dR.shape)
-            c_idx = np.broadcast_to(b.gidx[None, :, :], dR.shape)
-            rows.append(r_idx[nzm])
-            cols.append(c_idx[nzm])
-            vals.append(dR[nzm])
-        J = sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                          shape=(self.nz, self.nz))
-        return J.tocsc()
+            out.append((b, dR))
+        return out
 
     def _fd_stacked(self, b: Block, u0: np.ndarray, h: np.ndarray, t: float):
         nl, n = u0.shape
