@@ -107,6 +107,8 @@ class System:
         self._J_dense: np.ndarray | None = None
         self._net_coo = self.J_net.tocoo()
         self._jflat: np.ndarray | None = None  # flat (row, col) of every block derivative
+        self._nw_cache = None  # see _nw_all
+        self._nw_thresholds = None
 
     # ------------------------------------------------------------------ mass
     def refresh_mass(self) -> None:
@@ -160,10 +162,17 @@ class System:
         solves a smooth system (a status that switched inside the iteration could chatter
         without converging); :meth:`pin_crossings` handles states that reach a limit during
         the step."""
+        nw = self._nw_all()
+        if nw is None:
+            return z
+        blocks, g, _lo, _hi, (near_lo, near_hi, _, _) = nw
+        x = z[g]
+        if not ((x >= near_hi) | (x <= near_lo)).any():  # all strictly inside: none is held
+            for b in blocks:
+                b.frozen = [np.zeros(b.model.n, dtype=bool) for _ in b.nw_rows]
+            return z
         out = z
-        for b in self.blocks:
-            if not b.nw_rows:
-                continue
+        for b in blocks:
             b.frozen = None
             u = z[b.gidx]
             near = [(u[k] >= hi - 1e-6 * np.maximum(1.0, np.abs(hi)))
@@ -193,6 +202,13 @@ class System:
         its limit, hold it from now on and return ``z0`` with it set to that limit (the step is
         to be redone, so that the states it drives never see it beyond the limit, as in an
         iteration that clips the state); None if no state crossed."""
+        nw = self._nw_all()
+        if nw is not None and all(b.frozen is not None for b in nw[0]):
+            blocks, g, _lo, _hi, (_, _, beyond_lo, beyond_hi) = nw
+            x = z1[g]
+            free = ~np.concatenate([f for b in blocks for f in b.frozen])
+            if not (free & ((x > beyond_hi) | (x < beyond_lo))).any():
+                return None  # no state crossed (the usual case)
         out = None
         for b in self.blocks:
             if b.frozen is None:
@@ -208,6 +224,31 @@ class System:
                     out[g] = np.where(up, hi, np.where(down, lo, out[g]))
                     b.frozen[j] = b.frozen[j] | up | down
         return out
+
+    def _nw_all(self):
+        """``(blocks, g, lo, hi, (near_lo, near_hi, beyond_lo, beyond_hi))``: the blocks with
+        non-windup states, those states' global indices, their current limits and the
+        thresholds of :meth:`freeze_limits` and :meth:`pin_crossings` (``lo +- 1e-6 max(1,
+        |lo|)``...), concatenated over the blocks' ``nw_rows``; None when no block has one."""
+        lists = [b.nw_rows for b in self.blocks]
+        cache = self._nw_cache
+        if cache is None or any(a is not b for a, b in zip(cache[0], lists, strict=True)):
+            blocks = [b for b in self.blocks if b.nw_rows]
+            rows = [r for b in blocks for r in b.nw_rows]
+            g = (np.concatenate([b.gidx[k] for b in blocks for k, _lo, _hi in b.nw_rows])
+                 if rows else None)
+            cache = self._nw_cache = (lists, blocks, g, [r[1] for r in rows],
+                                      [r[2] for r in rows])
+        _lists, blocks, g, los, his = cache
+        if g is None:
+            return None
+        lo, hi = np.concatenate(los), np.concatenate(his)
+        key = lo.tobytes() + hi.tobytes()
+        th = self._nw_thresholds
+        if th is None or th[0] != key:
+            tlo, thi = 1e-6 * np.maximum(1.0, np.abs(lo)), 1e-6 * np.maximum(1.0, np.abs(hi))
+            th = self._nw_thresholds = (key, (lo + tlo, hi - thi, lo - tlo, hi + thi))
+        return blocks, g, lo, hi, th[1]
 
     def release_limits(self) -> None:
         """Return to evaluating the limit status at every call (see :meth:`freeze_limits`)."""
@@ -382,16 +423,16 @@ class System:
     def clip_limits(self, z: np.ndarray) -> bool:
         """Hold non-windup states inside their limits (after an accepted step); True if any
         state was moved."""
-        moved = False
-        for b in self.blocks:
-            for k, lo, hi in b.nw_rows:
-                g = b.gidx[k]
-                x = z[g]
-                c = np.clip(x, lo, hi)
-                if np.any(c != x):
-                    z[g] = c
-                    moved = True
-        return moved
+        nw = self._nw_all()
+        if nw is None:
+            return False
+        _blocks, g, lo, hi, _th = nw
+        x = z[g]
+        c = np.minimum(np.maximum(x, lo), hi)  # np.clip, without its Python wrapper
+        if np.any(c != x):
+            z[g] = c
+            return True
+        return False
 
     # ---------------------------------------------------------- diagnostics
     def worst(self, F: np.ndarray, mask: np.ndarray | None = None) -> tuple[str, float]:
