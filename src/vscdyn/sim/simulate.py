@@ -267,8 +267,13 @@ def _run(built, sysm, net, events, tf, ctl, integrator, tol, sync_limit_deg, pro
                 ts.append(t)
                 zs.append(z.copy())
             t_next = min(t + ctl.h, tf)
-            if stops and stops[0] < t_next - 1e-12:
+            # land exactly on the next event (and on tf): a grid accumulated as t += h drifts by
+            # roundoff, and an event met at 0.99999999999999 s would put the post-event sample
+            # before t_on
+            if stops and stops[0] < t_next + 1e-9 * max(1.0, abs(t_next)):
                 t_next = stops[0]
+            elif tf - t_next < 1e-9 * max(1.0, tf):
+                t_next = tf
             if t_next - t < 1e-9 and t_next < tf:  # a sliver before an event
                 t = t_next
                 continue
