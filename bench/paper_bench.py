@@ -43,6 +43,7 @@ def main(argv: list[str] | None = None) -> int:
     load0 = os.getloadavg()
     t0 = time.perf_counter()
     m = run_paper(out, progress=False, machines=machines, dt=args.dt, check_dt=False,
+                  damping=False,
                   figures=False, workers=args.workers)
     wall = time.perf_counter() - t0
     cpu = (resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime

@@ -89,6 +89,7 @@ def test_paper_options_reach_the_run(tmp_path):
     """--machines, --dt, --scenarios and --no-dt-check are what metrics.json records."""
     out = tmp_path / "p"
     rc = main(["paper", "--scenarios", "no_upfc", "--machines", "classical", "--dt", "0.02",
+               "--no-damping",
                "--no-dt-check", "--workers", "1", "--quiet", "--out", str(out)])
     assert rc == 0
     m = json.loads((out / "metrics.json").read_text())

@@ -4,7 +4,7 @@
     vscdyn sim CASE [--dyr FILE] --tf 20 [--dt 0.01] [--fault BUS,T_ON,T_OFF[,R,X]] --out out.csv
     vscdyn eig CASE [--dyr FILE] [--json]
     vscdyn cct CASE --fault-bus B [--tol 1e-3] [--json]
-    vscdyn paper [--out DIR] [--machines M] [--dt S] [--scenarios A,B] [--workers N] [--damping]
+    vscdyn paper [--out DIR] [--machines M] [--dt S] [--scenarios A,B] [--workers N] [--no-damping]
     vscdyn paper-analysis --out DIR [--machines M] [--workers N]
     vscdyn vsc-compare --out DIR
     vscdyn sweep SPEC.toml --out DIR [--workers N | --scheduler ADDR]
@@ -135,7 +135,7 @@ def cmd_paper(args) -> int:
     scen = [x.strip() for x in args.scenarios.split(",") if x.strip()] if args.scenarios else None
     run_paper(args.out, progress=not args.quiet, machines=args.machines, dt=args.dt,
               scenarios=scen, workers=args.workers, check_dt=not args.no_dt_check,
-              damping=args.damping, analysis=args.analysis)
+              damping=not args.no_damping, analysis=args.analysis)
     return 0
 
 
@@ -204,8 +204,10 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("paper", help="reproduce the paper's 3-machine UPFC study")
     sp.add_argument("--out", default="paper_out", help="output folder (default ./paper_out)")
     sp.add_argument("--quiet", action="store_true")
-    sp.add_argument("--damping", action="store_true",
-                    help="also run the UPFC damping-control scenarios (ef_tef, ef_pod, pi_tef)")
+    sp.add_argument("--no-damping", action="store_true",
+                    help="skip the UPFC damping-control scenarios (ef_tef, ef_tef_series, "
+                         "ef_pod, pi_tef) and their tuning, which run by default")
+    sp.add_argument("--damping", action="store_true", help=argparse.SUPPRESS)  # the default
     sp.add_argument("--analysis", action="store_true",
                     help="also run the robustness study (damping vs r and gains, CCTs) and "
                          "append it to report.md (minutes)")

@@ -15,7 +15,7 @@ from vscdyn.paper import run_paper
 def out(tmp_path_factory):
     d = tmp_path_factory.mktemp("paper")
     m = run_paper(d, progress=False, machines="classical", tf=3.0,
-                  scenarios=["no_upfc", "ef", "r0"], check_dt=False, workers=1)
+                  scenarios=["no_upfc", "ef", "r0"], check_dt=False, workers=1, damping=False)
     return d, m
 
 
@@ -69,3 +69,25 @@ def test_report(out):
     text = (d / "report.md").read_text()
     assert "| first negative swing of G1 reduced | 58 % |" in text
     assert "E4" in text and "reproduced?" in text
+
+
+def test_damping_scenarios_in_the_main_job(tmp_path):
+    """run_paper runs the damping scenarios by default, in its own pool: their CSVs, the
+    damping metrics (reusing no_upfc and ef, not running them twice) and the report's rows."""
+    m = run_paper(tmp_path, progress=False, machines="classical", tf=3.0,
+                  scenarios=["no_upfc", "ef"], check_dt=False, workers=2)
+    for f in ("ef_tef.csv", "ef_pod.csv", "pi_tef.csv", "ef_tef_series.csv",
+              "damping_metrics.json", "fig_damping_p.png", "fig_tuning.png",
+              "fig_tuning_shunt.png"):
+        assert (tmp_path / f).stat().st_size > 0, f
+    dm = json.loads((tmp_path / "damping_metrics.json").read_text())
+    assert set(dm["scenarios"]) == {"no_upfc", "ef", "ef_tef", "ef_tef_series", "ef_pod",
+                                    "pi_tef"}
+    # the reused runs are the main job's: same first negative swing as metrics.json
+    for n in ("no_upfc", "ef"):
+        assert dm["scenarios"][n]["G1"]["first_negative_swing_mw"] == pytest.approx(
+            m["scenarios"][n]["G1"]["first_negative_swing_mw"], rel=1e-12)
+    text = (tmp_path / "report.md").read_text()
+    assert "## Damping control of the UPFC (issue 6)" in text
+    assert "| ef_tef | G1 |" in text and "| pi_tef | G2 |" in text
+    assert "Why the G2 goal is out of reach" in text

@@ -220,18 +220,24 @@ def _work(name: str, machines: str, dt: float, tf: float) -> dict[str, Any]:
 
 def run_damping(out_dir: str | os.PathLike, machines: str | None = None, *, dt: float = DT,
                 tf: float = TF, workers: int | None = None, tuning: bool = True,
-                names: Sequence[str] | None = None) -> dict[str, Any]:
+                names: Sequence[str] | None = None,
+                runs: dict[str, dict[str, Any]] | None = None) -> dict[str, Any]:
     """Run ``no_upfc``, ``ef`` and the damping scenarios; write ``damping_metrics.json``,
-    ``fig_damping_p.png``, ``fig_damping_energy.png``, (with ``tuning``) ``fig_tuning.png``,
-    and append the damping section to ``report.md`` (created if absent)."""
+    ``fig_damping_p.png``, ``fig_damping_energy.png``, (with ``tuning``) ``fig_tuning.png`` and
+    ``fig_tuning_shunt.png``, and append the damping section to ``report.md`` (created if
+    absent). ``runs``: results already computed (by :func:`.reproduce.run_paper`, which runs
+    the damping scenarios in its own pool), by name; only the missing ones are run here."""
     from .reproduce import _clean, default_machines
 
     out = os.fspath(out_dir)
     os.makedirs(out, exist_ok=True)
     machines = machines or default_machines()
     names = list(names or ["no_upfc", "ef", *DAMPING_SCENARIOS])
-    res = _parallel([(_work, (n, machines, dt, tf)) for n in names], workers)
-    runs = dict(zip(names, res, strict=True))
+    runs = {n: r for n, r in (runs or {}).items() if n in names}
+    todo = [n for n in names if n not in runs]
+    res = _parallel([(_work, (n, machines, dt, tf)) for n in todo], workers) if todo else []
+    runs.update(zip(todo, res, strict=True))
+    runs = {n: runs[n] for n in names}
     m: dict[str, Any] = {"machines": machines, "dt_s": dt, "tf_s": tf,
                          "params": {k: {"controller": s.controller, "base": s.base, **s.params,
                                         **({"shunt": s.shunt} if s.shunt else {})}

@@ -78,9 +78,12 @@ def line_power(res: Results, line: str = UPFC_LINE, towards: str = "6") -> np.nd
 
 def run_scenario(name: str, machines: str, dt: float = DT, tf: float = TF,
                  progress: Callable[[float], None] | None = None) -> tuple[Results, Any]:
-    """Build and simulate one scenario; returns the results (with ``res.case``) and the built
-    system (for the eigenvalues)."""
-    built = build_scenario(name, machines)
+    """Build and simulate one scenario (of :data:`SCENARIOS` or of the damping scenarios);
+    returns the results (with ``res.case``) and the built system (for the eigenvalues)."""
+    from .damping import DAMPING_SCENARIOS, build_damping_scenario
+
+    built = (build_damping_scenario(name, machines) if name in DAMPING_SCENARIOS
+             else build_scenario(name, machines))
     res = simulate(built, tf, [fault()], dt=dt, integrator=INTEGRATOR, tol=TOL,
                    progress=progress)
     res.case = built.case  # type: ignore[attr-defined]
@@ -187,10 +190,15 @@ def _work(name: str, machines: str, dt: float, tf: float, out_dir: str | None,
             "p_range_mw_later": float(np.ptp(lp[late])) if late.any() else None}
     stats = {k: v for k, v in res.stats.items() if k != "events"}
     stats["wall_s"] = wall
+    from ..analysis.energy import system_energy
+    from .damping import energy_metrics
+
+    fig = {k: series[k] for k in ("t",) + FIG_SERIES if k in series}
+    fig["system.w_state"] = system_energy(res).w_state
     return {"name": name, "status": res.status, "message": res.message,
             "metrics": generator_metrics(res), "eig": eig_modes(built), "line_L4": line,
-            "upfc": _upfc_summary(res), "stats": stats,
-            "series": {k: series[k] for k in ("t",) + FIG_SERIES if k in series}}
+            "upfc": _upfc_summary(res), "energy": energy_metrics(res), "stats": stats,
+            "series": fig}
 
 
 def _reductions(results: dict[str, dict[str, Any]]) -> dict[str, Any]:
@@ -259,15 +267,16 @@ def _clean(x: Any) -> Any:
 def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *,
               machines: str | None = None, dt: float = DT, tf: float = TF,
               scenarios: list[str] | None = None, workers: int | None = None,
-              check_dt: bool = True, figures: bool = True, damping: bool = False,
+              check_dt: bool = True, figures: bool = True, damping: bool = True,
               analysis: bool = False) -> dict[str, Any]:
     """Run the reproduction and write ``metrics.json``, ``NAME.csv``, figures, ``report.md``.
 
     ``machines``: ``"detailed"`` (default when available) or ``"classical"``; ``dt``: time
     step (s); ``check_dt``: also run ``ef`` at ``dt/2`` and report the metric differences;
     ``workers``: processes (default: the number of cores, at most the number of runs).
-    ``damping``: also run the damping-control scenarios (:func:`.damping.run_damping`: writes
-    ``damping_metrics.json`` and their figures, and appends their section to ``report.md``).
+    ``damping``: also run the damping-control scenarios (issue 6; in the same worker pool as
+    the five, then :func:`.damping.run_damping` tunes the controllers, writes
+    ``damping_metrics.json`` and the figures, and appends its section to ``report.md``).
     ``analysis``: also run the robustness study (:func:`.robustness.run_robustness`: damping
     against the added resistance and the outer-loop gains, critical clearing times) and append
     its ``robustness.md`` to ``report.md``.
@@ -283,6 +292,10 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
     if not (dt > 0 and tf > 0):
         raise CaseError(f"the time step and the end time must be positive (dt={dt}, tf={tf})")
     jobs: list[tuple[str, float, str | None]] = [(n, dt, out) for n in names]
+    if damping:
+        from .damping import DAMPING_SCENARIOS
+
+        jobs += [(n, dt, out) for n in DAMPING_SCENARIOS]
     check_name = "ef" if "ef" in names else names[0]
     if check_dt:  # the half-step run costs most: first, so that it does not run alone at the end
         jobs.insert(0, (check_name, dt / 2, None))
@@ -321,9 +334,12 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
 
     write_report(out, metrics)
     if damping:
-        from .damping import run_damping
+        from .damping import DAMPING_SCENARIOS, run_damping
 
-        metrics["damping"] = run_damping(out, machines, dt=dt, tf=tf, workers=workers)
+        have = {n: done[(n, dt)] for n in ("no_upfc", "ef", *DAMPING_SCENARIOS)
+                if (n, dt) in done}
+        metrics["damping"] = run_damping(out, machines, dt=dt, tf=tf, workers=workers,
+                                         runs=have)
     if analysis:
         from .robustness import run_robustness
 
