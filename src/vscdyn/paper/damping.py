@@ -324,13 +324,14 @@ def report_section(m: dict[str, Any]) -> list[str]:
     lines = ["", "## Damping control of the UPFC (issue 6)", "",
              f"{m.get('machines', '?')} machine models; the fault of the other scenarios. "
              "Scenarios:", ""]
-    lines += [f"- `{k}`: {v.title}; parameters {v.params}" for k, v in
-              DAMPING_SCENARIOS.items()]
+    lines += [f"- `{k}`: {v.title}; {v.controller} {v.params}"
+              + (f", TEFSH {v.shunt}" if v.shunt else "") for k, v in DAMPING_SCENARIOS.items()]
     lines += ["", *report_rows(m), "",
               "Energy: the system transient energy (vscdyn.analysis.energy, state-function "
               "part), decay rate of its upper envelope from 0.2 s after clearing. Reductions: "
               "`100 (no_upfc - scenario) / no_upfc`; the paper's values in brackets."]
     lines += ["", *_verdicts(m)]
+    lines += _tef_vs_pod(m)
     lines += _reach_lines(m.get("mode_residues"), m.get("reductions_pct", {}),
                           m.get("tuning_shunt"))
     tun = m.get("tuning")
@@ -381,6 +382,30 @@ def _verdicts(m: dict[str, Any]) -> list[str]:
                          f"{st(tb)} without the UPFC ({'shorter' if ok_t else 'not shorter'})")
         out.append(f"- `{n}`: " + "; ".join(parts) + ".")
     return out
+
+
+def _tef_vs_pod(m: dict[str, Any]) -> list[str]:
+    """The energy-function controller against the conventional POD, in the same numbers."""
+    sc, red, eig = m["scenarios"], m.get("reductions_pct", {}), m.get("eigen", {})
+    if not {"ef_tef", "ef_pod"} <= set(sc):
+        return []
+
+    def num(n: str, g: str, what: str) -> str:
+        if what == "red":
+            return _f(red.get(n, {}).get(g, {}).get("first_negative_swing"))
+        if what == "settle":
+            return _f(sc[n].get(g, {}).get("settling_time_s"), "{:.2f}")
+        return _f(eig.get(n, {}).get("per_generator", {}).get(g, {}).get("damping_ratio"),
+                  "{:.3f}")
+
+    parts = [f"{g}: first-swing reduction {num('ef_tef', g, 'red')} % against "
+             f"{num('ef_pod', g, 'red')} %, settling {num('ef_tef', g, 'settle')} s against "
+             f"{num('ef_pod', g, 'settle')} s, mode damping ratio {num('ef_tef', g, 'eig')} "
+             f"against {num('ef_pod', g, 'eig')}" for g in GENERATORS]
+    return ["", "Energy-function damping (`ef_tef`) against the conventional POD (`ef_pod`): "
+            + "; ".join(parts) + ". The POD needs a phase design from the residue of one mode "
+            "(below); the energy-function law takes its signals and signs from the energy "
+            "function and needs only a gain."]
 
 
 def _reach_lines(res: dict[str, Any] | None, red: dict[str, Any],
