@@ -39,7 +39,7 @@ def numpy_residual(sysm, z, t=0.0):
 def block_parts(sysm, b, z, t=0.0):
     """One block's contribution to F by the scalar path and by the numpy path."""
     Fl = [0.0] * sysm.nz
-    sysm._scalar_block(b, z, t, Fl)
+    sysm._scalar_block(b, z, t, Fl)  # (z as an array: the block makes the list)
     ref = np.bincount(b.gflat, sysm._local(b, z[b.gidx], t).ravel(), minlength=sysm.nz)
     return np.array(Fl), ref
 

@@ -37,8 +37,8 @@ D_TRBDF2 = GAMMA / 2.0
 
 
 #: up to this many variables the iteration matrix is factored as a dense matrix (LAPACK), above
-#: by SuperLU
-DENSE_LU_MAX = 200
+#: by SuperLU; OpenBLAS factors such a matrix in one thread (m n < 10000)
+DENSE_LU_MAX = 99
 
 
 class DenseLU:
@@ -136,11 +136,11 @@ class Newton:
                 R = resid(z)
                 self.counters.nfev += 1
                 self.counters.newton_iters += 1
-                if not np.all(np.isfinite(R)):
+                if not np.isfinite(R).all():  # (methods: np.all/np.max wrappers cost more)
                     break
                 dz = self.lu.solve(-R)
                 z += dz
-                nd = float(np.max(np.abs(dz))) if dz.size else 0.0
+                nd = float(np.abs(dz).max()) if dz.size else 0.0
                 if prev is not None:
                     theta = nd / prev if prev > 0 else 0.0
                     if theta > 0.9:

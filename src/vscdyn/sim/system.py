@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections import namedtuple
 from dataclasses import dataclass
+from operator import itemgetter
 
 import numpy as np
 import scipy.sparse as sp
@@ -23,8 +24,15 @@ import scipy.sparse as sp
 from ..errors import SimulationError
 from ..models.base import Model, VarView
 
-#: up to this many variables ``J_net z`` is a dense product (cheaper than scipy's sparse one)
-DENSE_NET_MAX = 300
+
+def _getter1(k: int):
+    """``itemgetter`` of one index that returns a 1-tuple."""
+    return lambda seq: (seq[k],)
+
+
+#: up to this many variables ``J_net z`` is a dense product (cheaper than scipy's sparse one);
+#: below OpenBLAS's threading threshold for gemv (m n < 9216), so that no BLAS threads spin
+DENSE_NET_MAX = 95
 
 
 @dataclass
@@ -52,8 +60,11 @@ class Block:
         self.nw_names = [(self.pos[st], st, lo, hi) for st, (lo, hi) in m.nonwindup.items()]
         self.scalar = (type(m).residual_scalar is not Model.residual_scalar
                        and 0 < m.n <= m.scalar_max_n)
-        #: the scalar path's view of one instance's variables (attributes by name)
+        #: the scalar path's view of one instance's variables (attributes by name), and per
+        #: instance the getter of its values from ``z`` as a list
         self.vtype = namedtuple(f"{m.name}_vars", self.names)
+        self.getters = [itemgetter(*col) if len(col) > 1 else _getter1(col[0])
+                        for col in self.gidx.T.tolist()]
 
 
 class System:
@@ -271,8 +282,9 @@ class System:
         if not scalar:
             return F
         Fl = F.tolist()
+        zl = z.tolist()
         for b in scalar:
-            self._scalar_block(b, z, t, Fl)
+            self._scalar_block(b, z, t, Fl, zl)
         return np.array(Fl)
 
     def _net_product(self, z: np.ndarray) -> np.ndarray:
@@ -282,16 +294,20 @@ class System:
             return Jd @ z
         return self.J_net @ z
 
-    def _scalar_block(self, b: Block, z: np.ndarray, t: float, Fl: list[float]) -> None:
-        """Add one block's residual, from :meth:`Model.residual_scalar`, into ``Fl``."""
+    def _scalar_block(self, b: Block, z: np.ndarray, t: float, Fl: list[float],
+                      zl: list[float] | None = None) -> None:
+        """Add one block's residual, from :meth:`Model.residual_scalar`, into ``Fl``
+        (``zl``: ``z`` as a list, if the caller has it)."""
         m = b.model
         make = b.vtype._make
+        if zl is None:
+            zl = z.tolist()
         try:
-            ps = m.scalar_params()
-            out = [m.residual_scalar(make(row), ps[i], t)
-                   for i, row in enumerate(z[b.gidx].T.tolist())]
+            f = m.residual_scalar
+            out = [f(make(get(zl)), p, t)
+                   for get, p in zip(b.getters, m.scalar_params(), strict=True)]
             if b.nw_names:
-                self._scalar_nonwindup(b, z, out, ps)
+                self._scalar_nonwindup(b, z, out, m.scalar_params())
         except (ArithmeticError, ValueError):  # Python raised where numpy gives inf or nan
             R = self._local(b, z[b.gidx], t)
             for k, val in zip(b.gflat.tolist(), R.ravel().tolist(), strict=True):
