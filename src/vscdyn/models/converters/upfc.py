@@ -214,11 +214,19 @@ class UPFC(Model):
         """The controller-slot objects for parameters ``p`` (arrays, or one instance's floats;
         the latter are cached by their parameter values)."""
         if ops is _PY:
+            # the scalar parameters' namespace is rebuilt when a parameter changes, so the
+            # controllers looked up for it can stay on it
+            d = p.__dict__ if type(p) is Floats else None
+            hit = d.get("_upfc_controllers") if d is not None else None
+            if hit is not None and hit[0] is self:
+                return hit[1]
             key = (p.r1, p.r2, p.r3, p.r4, p.R_sh, p.R_s, p.X_sh, p.X_s, p.a_pi)
-            hit = self._ctrl_cache.get(key)
-            if hit is None:
-                hit = self._ctrl_cache[key] = self._make_controllers(p, ops)
-            return hit
+            ctrl = self._ctrl_cache.get(key)
+            if ctrl is None:
+                ctrl = self._ctrl_cache[key] = self._make_controllers(p, ops)
+            if d is not None:
+                d["_upfc_controllers"] = (self, ctrl)
+            return ctrl
         return self._make_controllers(p, ops)
 
     def _make_controllers(self, p: Any, ops: Any):
@@ -232,7 +240,7 @@ class UPFC(Model):
         return (PICurrentController(ops.num(kp_sh), ops.num(ki_sh)),
                 PICurrentController(ops.num(kp_s), ops.num(ki_s)))
 
-    def _signals(self, v: Any, p: Any, ops: Any = None) -> SimpleNamespace:
+    def _signals(self, v: Any, p: Any, ops: Any = None, full: bool = True) -> Any:
         """Every quantity of the equations (module docstring), for the residual and outputs.
 
         ``v`` and ``p`` give the variables and parameters by name, either as numpy arrays
@@ -241,87 +249,94 @@ class UPFC(Model):
         dominates for a handful of instances). The outer PI blocks are written out rather
         than through :func:`~vscdyn.control.blocks.pi_aw` because their limits act on complex
         magnitudes (``|i*| <= limit``), not per axis; the law is the same (``y = Kp err + xi``,
-        ``xi' = Ki err + k_aw (y - y_un)``).
+        ``xi' = Ki err + k_aw (y - y_un)``). Returns a namespace with the right-hand sides in
+        ``f`` and the signals the outputs use, or with ``full = False`` only the dict ``f``
+        (the residual; intermediate values stay local variables).
         """
         ops = ops or _NP
-        s = SimpleNamespace()
-        s.Vi = v.vr + 1j * v.vi
-        s.Vj = v.vrj + 1j * v.vij
+        Vi = v.vr + 1j * v.vi
+        Vj = v.vrj + 1j * v.vij
         Vmi = v.vmir + 1j * v.vmii
         E = abs(Vmi)
         Es = ops.maximum(E, 1e-6)
-        s.E = E
-        s.rot = rot = Vmi.conjugate() / Es  # e^{-j theta}
-        s.ish_n = v.ishr + 1j * v.ishi
-        s.is_n = v.isr + 1j * v.isi
-        s.ish = ish = s.ish_n * rot
-        s.is_ = is_ = s.is_n * rot
+        rot = Vmi.conjugate() / Es  # e^{-j theta}
+        ish_n = v.ishr + 1j * v.ishi
+        is_n = v.isr + 1j * v.isi
+        ish = ish_n * rot
+        is_ = is_n * rot
+        is_c = is_.conjugate()
         ej = (v.vmjr + 1j * v.vmji) * rot
-        s.vdc = vdc = v.vdc
+        vdc = v.vdc
+        z_sh = p.R_sh + 1j * p.X_sh
+        z_s = p.R_s + 1j * p.X_s
         # --- outer loops (Fig. 3)
-        s_line = ej * is_.conjugate()
+        s_line = ej * is_c
         err_p = p.p_ref + v.p_aux - s_line.real
         err_q = p.q_ref + v.q_aux - s_line.imag
         is_ref_un = (p.kp_p * err_p + v.xi_p) - 1j * (p.kp_q * err_q + v.xi_q)
-        s.is_ref, s.sat_is = _limit(is_ref_un, p.is_max, 1.0, ops)
+        is_ref, sat_is = _limit(is_ref_un, p.is_max, 1.0, ops)
         err_dc = p.vdc_ref - vdc
         err_v = p.v_ref + v.v_aux - E
         ish_ref_un = (p.kp_dc * err_dc + v.xi_dc) + 1j * (p.kp_v * err_v + v.xi_v)
         if self._ff:
             # the series converter's DC power, estimated as Re((E - e_j) conj(i_s)) - R_s|i_s|^2
-            ps_ff = ((E - ej) * is_.conjugate()).real - p.R_s * (is_.real ** 2 + is_.imag ** 2)
+            ps_ff = ((E - ej) * is_c).real - p.R_s * (is_.real ** 2 + is_.imag ** 2)
             ish_ref_un = ish_ref_un - p.ff * ps_ff / Es
-        s.ish_ref, s.sat_ish = _limit(ish_ref_un, p.ish_max, 1.0, ops)
+        ish_ref, sat_ish = _limit(ish_ref_un, p.ish_max, 1.0, ops)
         # --- inner control (the controller slot)
         c_sh, c_s = self._controllers(p, ops)
-        u_sh_cmd, d_sh = c_sh.modulation(E + 0j, ish, s.ish_ref, vdc, p.vdc_ref, p.R_sh,
+        u_sh_cmd, d_sh = c_sh.modulation(E + 0j, ish, ish_ref, vdc, p.vdc_ref, p.R_sh,
                                          p.X_sh, 1.0, {"xi_d": v.xi_dsh, "xi_q": v.xi_qsh})
-        u_s_cmd, d_s = c_s.modulation(E - ej, is_, s.is_ref, vdc, p.vdc_ref, p.R_s, p.X_s, 1.0,
+        u_s_cmd, d_s = c_s.modulation(E - ej, is_, is_ref, vdc, p.vdc_ref, p.R_s, p.X_s, 1.0,
                                       {"xi_d": v.xi_ds, "xi_q": v.xi_qs})
-        s.u_sh, s.sat_ush = _limit(u_sh_cmd, p.u_max, p.knee, ops)
+        u_sh, sat_ush = _limit(u_sh_cmd, p.u_max, p.knee, ops)
         umax_s = ops.minimum(p.u_max, p.vs_max / ops.maximum(abs(vdc), 1e-3))
-        s.u_s, s.sat_vs = _limit(u_s_cmd, umax_s, p.knee, ops)
-        dv_sh = vdc * (u_sh_cmd - s.u_sh)  # voltage the limit withholds (local frame)
-        dv_s = vdc * (u_s_cmd - s.u_s)
+        u_s, sat_vs = _limit(u_s_cmd, umax_s, p.knee, ops)
+        dv_sh = vdc * (u_sh_cmd - u_sh)  # voltage the limit withholds (local frame)
+        dv_s = vdc * (u_s_cmd - u_s)
         # --- anti-windup (back-calculation on the current shortfall)
-        short_s = (s.is_ref - is_ref_un) + dv_s / (p.R_s + 1j * p.X_s)
-        short_sh = (s.ish_ref - ish_ref_un) + dv_sh / (p.R_sh + 1j * p.X_sh)
-        s.dxi = {
-            "xi_p": p.ki_p * err_p + p.k_aw * short_s.real,
-            "xi_q": p.ki_q * err_q - p.k_aw * short_s.imag,
-            "xi_dc": p.ki_dc * err_dc + p.k_aw * short_sh.real,
-            "xi_v": p.ki_v * err_v + p.k_aw * short_sh.imag,
-        }
-        if self.controller != "pi":
-            s.dxi.update({k: -getattr(v, k) for k in PI_STATES})  # 0 = -xi (unused)
-        else:
-            s.dxi.update({"xi_dsh": d_sh["xi_d"] + p.a_pi * dv_sh.real,
-                          "xi_qsh": d_sh["xi_q"] + p.a_pi * dv_sh.imag,
-                          "xi_ds": d_s["xi_d"] + p.a_pi * dv_s.real,
-                          "xi_qs": d_s["xi_q"] + p.a_pi * dv_s.imag})
+        short_s = (is_ref - is_ref_un) + dv_s / z_s
+        short_sh = (ish_ref - ish_ref_un) + dv_sh / z_sh
+        k_aw = p.k_aw
         # --- branch and DC-link equations (network frame)
         back = rot.conjugate()  # e^{j theta}
-        f_sh = s.Vi - (p.R_sh + 1j * p.X_sh) * s.ish_n - vdc * s.u_sh * back
-        f_s = s.Vi - s.Vj - (p.R_s + 1j * p.X_s) * s.is_n - vdc * s.u_s * back
-        f_dc = ((s.u_sh * ish.conjugate()).real + (s.u_s * is_.conjugate()).real
-                - vdc / p.R_dc)
-        inj_i = -(s.ish_n + s.is_n)
-        s.f = {
+        f_sh = Vi - z_sh * ish_n - vdc * u_sh * back
+        f_s = Vi - Vj - z_s * is_n - vdc * u_s * back
+        f_dc = (u_sh * ish.conjugate()).real + (u_s * is_c).real - vdc / p.R_dc
+        inj_i = -(ish_n + is_n)
+        f = {
             "ishr": f_sh.real, "ishi": f_sh.imag, "isr": f_s.real, "isi": f_s.imag,
             "vdc": f_dc,
             "vmir": v.vr - v.vmir, "vmii": v.vi - v.vmii,
             "vmjr": v.vrj - v.vmjr, "vmji": v.vij - v.vmji,
-            "vr": inj_i.real, "vi": inj_i.imag, "vrj": s.is_n.real, "vij": s.is_n.imag,
+            "vr": inj_i.real, "vi": inj_i.imag, "vrj": is_n.real, "vij": is_n.imag,
             "p_aux": -v.p_aux, "q_aux": -v.q_aux, "v_aux": -v.v_aux,
-            **s.dxi,
+            "xi_p": p.ki_p * err_p + k_aw * short_s.real,
+            "xi_q": p.ki_q * err_q - k_aw * short_s.imag,
+            "xi_dc": p.ki_dc * err_dc + k_aw * short_sh.real,
+            "xi_v": p.ki_v * err_v + k_aw * short_sh.imag,
         }
-        return s
+        if self.controller != "pi":  # 0 = -xi (unused)
+            f["xi_dsh"], f["xi_qsh"] = -v.xi_dsh, -v.xi_qsh
+            f["xi_ds"], f["xi_qs"] = -v.xi_ds, -v.xi_qs
+        else:
+            f["xi_dsh"] = d_sh["xi_d"] + p.a_pi * dv_sh.real
+            f["xi_qsh"] = d_sh["xi_q"] + p.a_pi * dv_sh.imag
+            f["xi_ds"] = d_s["xi_d"] + p.a_pi * dv_s.real
+            f["xi_qs"] = d_s["xi_q"] + p.a_pi * dv_s.imag
+        if not full:
+            return f
+        return SimpleNamespace(
+            Vi=Vi, Vj=Vj, E=E, rot=rot, ish_n=ish_n, is_n=is_n, ish=ish, is_=is_, vdc=vdc,
+            is_ref=is_ref, sat_is=sat_is, ish_ref=ish_ref, sat_ish=sat_ish, u_sh=u_sh,
+            sat_ush=sat_ush, u_s=u_s, sat_vs=sat_vs, f=f,
+            dxi={k: f[k] for k in ("xi_p", "xi_q", "xi_dc", "xi_v") + PI_STATES})
 
     # ----------------------------------------------------------------- residual
     def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
         u = v._u
         if u.ndim != 2:  # not the (n_local, n_instances) layout of the assembly
-            return self._signals(v, self.p, _NP).f
+            return self._signals(v, self.p, _NP, full=False)
         # one instance at a time on Python floats (the assembly calls residual_scalar itself)
         names = self.local_names()
         ps = self.scalar_params()
@@ -338,7 +353,7 @@ class UPFC(Model):
                         strict=True))
 
     def residual_scalar(self, v: Any, p: Any, t: float) -> dict[str, float]:
-        return self._signals(v, p, _PY).f
+        return self._signals(v, p, _PY, full=False)
 
     # ------------------------------------------------------------------ outputs
     def energy(self, v: VarView) -> tuple[np.ndarray, np.ndarray]:
