@@ -3,12 +3,13 @@
 on a 2-core machine, the goal 3 s).
 
     PYTHONPATH=src python bench/paper_bench.py [--machines classical|detailed]
-        [--dt 0.01] [--workers N] [--profile] [--out DIR]
+        [--dt 0.01] [--workers N] [--repeat N] [--profile] [--out DIR]
 
 Prints one JSON object: wall time of the five scenarios run by :func:`vscdyn.paper.run_paper`
-(no dt check, no figures), the CPU time (which load from other processes does not inflate),
-each scenario's own wall time and work counters, the machine's load average, and with
-``--profile`` the functions where one scenario (``ef``) spends its time.
+(no dt check, no figures), the CPU time (which load from other processes inflates less; the
+first run's includes the imports), each scenario's own wall time and work counters (last
+run), the machine's load average, with ``--repeat N`` the best of N runs and each run's
+times, and with ``--profile`` the functions where one scenario (``ef``) spends its time.
 """
 
 from __future__ import annotations
@@ -31,6 +32,8 @@ def main(argv: list[str] | None = None) -> int:
                     " when available)")
     ap.add_argument("--dt", type=float, default=0.01)
     ap.add_argument("--workers", type=int, default=None)
+    ap.add_argument("--repeat", type=int, default=1, help="run the reproduction this many "
+                    "times and report the best wall and CPU time (a loaded machine is noisy)")
     ap.add_argument("--profile", action="store_true", help="profile one scenario (ef)")
     ap.add_argument("--out", default=None, help="output folder (default: a temporary one)")
     args = ap.parse_args(argv)
@@ -40,18 +43,27 @@ def main(argv: list[str] | None = None) -> int:
 
     machines = args.machines or default_machines()
     out = args.out or tempfile.mkdtemp(prefix="paper_bench_")
+    def cpu_time() -> float:
+        return (resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime
+                + resource.getrusage(resource.RUSAGE_SELF).ru_utime)
+
     load0 = os.getloadavg()
-    t0 = time.perf_counter()
-    m = run_paper(out, progress=False, machines=machines, dt=args.dt, check_dt=False,
-                  damping=False,
-                  figures=False, workers=args.workers)
-    wall = time.perf_counter() - t0
-    cpu = (resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime
-           + resource.getrusage(resource.RUSAGE_SELF).ru_utime)
+    runs = []
+    for k in range(max(1, args.repeat)):
+        c0 = cpu_time() if k else 0.0  # the first run's CPU time includes the imports
+        t0 = time.perf_counter()
+        m = run_paper(out, progress=False, machines=machines, dt=args.dt, check_dt=False,
+                      damping=False,
+                      figures=False, workers=args.workers)
+        runs.append({"wall_s": time.perf_counter() - t0, "cpu_s": cpu_time() - c0,
+                     "loadavg": os.getloadavg()})
+    wall = min(r["wall_s"] for r in runs)
+    cpu = min(r["cpu_s"] for r in runs)
     report = {
         "machines": machines, "dt_s": args.dt, "scenarios": list(m["scenarios"]),
         "wall_s": wall, "cpu_s": cpu, "target_s": 20.0, "goal_s": 3.0,
         "within_target": wall < 20.0, "loadavg_before": load0, "loadavg_after": os.getloadavg(),
+        "runs": runs if len(runs) > 1 else None,
         "per_scenario": {n: {k: s["stats"].get(k) for k in ("wall_s", "steps", "nfev", "njev",
                                                              "nlu")}
                          for n, s in m["scenarios"].items()},
