@@ -40,6 +40,7 @@ def test_metrics_structure_and_values(out):
                 assert key in row
     assert on_disk["scenarios"]["ef"]["G1"]["p0_mw"] == pytest.approx(130.3, abs=1e-6)
     assert on_disk["paper"]["first_negative_swing_reduction_pct"] == {"G1": 58.0, "G2": 60.0}
+    assert "w_clear" in on_disk["scenarios"]["ef"]["energy"]
     # recompute one metric and one reduction from the CSVs (independently of the runner)
     fns = {}
     for name in ("no_upfc", "ef"):
@@ -59,6 +60,8 @@ def test_csv_columns(out):
         assert col in header
     for q in ("i_dsh", "i_qsh", "i_ds", "i_qs", "vdc", "v_inj", "w", "dw", "w_err"):
         assert f"upfc.U1.{q}" in header
+    for q in ("w_kin", "w_pot", "w"):  # the system's transient energy (issue 6)
+        assert f"system.{q}" in header
     # line L4's power at its bus-9/node-10 end: with the UPFC it is the UPFC's p_line
     data = np.genfromtxt(d / "ef.csv", delimiter=",", names=True)
     assert np.allclose(data["lineL4p"], data["upfcU1p_line"], atol=1e-6)

@@ -173,10 +173,11 @@ def damping_events(name: str) -> list:
 
 
 # ---------------------------------------------------------------------- metrics
-def energy_metrics(res: Results, delay: float = 0.2) -> dict[str, float]:
+def energy_metrics(res: Results, delay: float = 0.2, energy: Any = None) -> dict[str, float]:
     """System transient energy after clearing (:mod:`vscdyn.analysis.energy`): ``W`` just
-    after clearing and the decay rate of the state-function part from ``T_OFF + delay``."""
-    e = system_energy(res)
+    after clearing and the decay rate of the state-function part from ``T_OFF + delay``
+    (``energy``: the :class:`~vscdyn.analysis.energy.SystemEnergy` of ``res`` if computed)."""
+    e = system_energy(res) if energy is None else energy
     after = res.t > T_OFF + 1e-9
     out = {"w_clear": float(e.w_state[after][0]) if after.any() else math.nan}
     try:

@@ -170,7 +170,12 @@ def _work(name: str, machines: str, dt: float, tf: float, out_dir: str | None,
     t0 = time.perf_counter()
     res, built = run_scenario(name, machines, dt, tf, prog)
     wall = time.perf_counter() - t0
+    from ..analysis.energy import system_energy
+    from .damping import energy_metrics
+
     series = scenario_series(res)
+    energy = system_energy(res)
+    series.update(energy.series())  # system.w_kin, w_pot, w, w_path, w_state (issue 6)
     if out_dir is not None:
         cols = list(series)
         data = np.column_stack([series[c] for c in cols])
@@ -190,15 +195,11 @@ def _work(name: str, machines: str, dt: float, tf: float, out_dir: str | None,
             "p_range_mw_later": float(np.ptp(lp[late])) if late.any() else None}
     stats = {k: v for k, v in res.stats.items() if k != "events"}
     stats["wall_s"] = wall
-    from ..analysis.energy import system_energy
-    from .damping import energy_metrics
-
-    fig = {k: series[k] for k in ("t",) + FIG_SERIES if k in series}
-    fig["system.w_state"] = system_energy(res).w_state
+    fig = {k: series[k] for k in ("t", "system.w_state") + FIG_SERIES if k in series}
     return {"name": name, "status": res.status, "message": res.message,
             "metrics": generator_metrics(res), "eig": eig_modes(built), "line_L4": line,
-            "upfc": _upfc_summary(res), "energy": energy_metrics(res), "stats": stats,
-            "series": fig}
+            "upfc": _upfc_summary(res), "energy": energy_metrics(res, energy=energy),
+            "stats": stats, "series": fig}
 
 
 def _reductions(results: dict[str, dict[str, Any]]) -> dict[str, Any]:
@@ -308,7 +309,8 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
         "settings": {"dt_s": dt, "tf_s": tf, "integrator": INTEGRATOR,
                      "fault": {"bus": "5", "t_on": T_ON, "t_off": T_OFF}},
         "scenarios": {n: {**r["metrics"], "status": r["status"], "message": r["message"],
-                          "line_L4": r["line_L4"], "upfc": r["upfc"], "stats": r["stats"]}
+                          "line_L4": r["line_L4"], "upfc": r["upfc"], "energy": r["energy"],
+                          "stats": r["stats"]}
                       for n, r in results.items()},
         "eigen": {n: r["eig"] for n, r in results.items()},
         "reductions_pct": _reductions(results),
