@@ -298,7 +298,10 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
 
         jobs += [(n, dt, out) for n in DAMPING_SCENARIOS]
     check_name = "ef" if "ef" in names else names[0]
-    if check_dt:  # the half-step run costs most: first, so that it does not run alone at the end
+    # longest first, so that no long run is left alone at the end: the half-step run, then the
+    # UPFC scenarios, then the plain network (about half their cost)
+    jobs.sort(key=lambda j: j[0] == "no_upfc")
+    if check_dt:
         jobs.insert(0, (check_name, dt / 2, None))
     t0 = time.perf_counter()
     done = run_jobs(_work, jobs, machines, tf, progress, workers)
