@@ -304,10 +304,13 @@ class System:
             zl = z.tolist()
         try:
             f = m.residual_scalar
-            out = [f(make(get(zl)), p, t)
-                   for get, p in zip(b.getters, m.scalar_params(), strict=True)]
+            ps = m.scalar_params()
+            if len(ps) == 1:
+                out = [f(make(b.getters[0](zl)), ps[0], t)]
+            else:
+                out = [f(make(get(zl)), p, t) for get, p in zip(b.getters, ps, strict=True)]
             if b.nw_names:
-                self._scalar_nonwindup(b, z, out, m.scalar_params())
+                self._scalar_nonwindup(b, zl, out, ps)
         except (ArithmeticError, ValueError):  # Python raised where numpy gives inf or nan
             R = self._local(b, z[b.gidx], t)
             for k, val in zip(b.gflat.tolist(), R.ravel().tolist(), strict=True):
@@ -315,20 +318,26 @@ class System:
             return
         if not b.scalar_checked:
             self._check_scalar(b, z, t, out)
+        if len(out) == 1:
+            g = b.inst_addr[0]
+            for name, val in out[0].items():
+                Fl[g[name]] += val
+            return
         for g, r in zip(b.inst_addr, out, strict=True):
             for name, val in r.items():
                 Fl[g[name]] += val
 
     @staticmethod
-    def _scalar_nonwindup(b: Block, z: np.ndarray, out: list[dict], ps: list) -> None:
-        """The non-windup rule of :meth:`_local` on the scalar path's dicts."""
+    def _scalar_nonwindup(b: Block, zl: list[float], out: list[dict], ps: list) -> None:
+        """The non-windup rule of :meth:`_local` on the scalar path's dicts (``zl``: the
+        point as a list)."""
         for j, (_k, st, lo, hi) in enumerate(b.nw_names):
             for i, r in enumerate(out):
                 f = r.get(st)
                 if f is None:
                     continue
                 if b.frozen is None:
-                    x = float(z[b.inst_addr[i][st]])
+                    x = zl[b.inst_addr[i][st]]
                     p = ps[i]
                     stop = (x >= getattr(p, hi) and f > 0) or (x <= getattr(p, lo) and f < 0)
                 else:
