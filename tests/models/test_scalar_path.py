@@ -127,3 +127,16 @@ def test_upfc_scalar_path():
         z = b.z0 * (1 + 0.05 * rng.standard_normal(sysm.nz))
         got, ref = block_parts(sysm, blk, z)
         assert got == pytest.approx(ref, rel=1e-12, abs=1e-12)
+
+
+def test_pickled_system_keeps_the_scalar_path_consistent():
+    """A Built system survives pickling (sweeps send it to worker processes); the unpickled
+    parameter arrays are re-linked to the scalar path's cache, so changes are still seen."""
+    import pickle
+
+    b = pickle.loads(pickle.dumps(smib(machine="GENROU", exciter="IEEEX1", governor="TGOV1")))
+    sysm = b.system
+    gen = next(blk for blk in sysm.blocks if blk.model.name == "GENROU")
+    sysm.residual(b.z0, 0.0)
+    gen.model.p.tm0[0] += 0.05
+    assert sysm.residual(b.z0, 0.0) == pytest.approx(numpy_residual(sysm, b.z0), abs=1e-14)

@@ -114,6 +114,14 @@ class ParamView:
         object.__setattr__(self, name, value)
         object.__setattr__(self, "_stamp", self._stamp + 1)
 
+    def __getstate__(self) -> dict[str, np.ndarray]:
+        return self.__dict__.copy()
+
+    def __setstate__(self, values: dict[str, np.ndarray]) -> None:
+        # unpickled arrays are copies, no longer rows of the model's matrix: count as rebound
+        self.__dict__.update(values)
+        object.__setattr__(self, "_stamp", -1)
+
     def as_dict(self) -> dict[str, np.ndarray]:
         return dict(self.__dict__)
 

@@ -24,12 +24,6 @@ import scipy.sparse as sp
 from ..errors import SimulationError
 from ..models.base import Model, VarView
 
-
-def _getter1(k: int):
-    """``itemgetter`` of one index that returns a 1-tuple."""
-    return lambda seq: (seq[k],)
-
-
 #: up to this many variables ``J_net z`` is a dense product (cheaper than scipy's sparse one);
 #: below OpenBLAS's threading threshold for gemv (m n < 9216), so that no BLAS threads spin
 DENSE_NET_MAX = 95
@@ -60,11 +54,25 @@ class Block:
         self.nw_names = [(self.pos[st], st, lo, hi) for st, (lo, hi) in m.nonwindup.items()]
         self.scalar = (type(m).residual_scalar is not Model.residual_scalar
                        and 0 < m.n <= m.scalar_max_n)
-        #: the scalar path's view of one instance's variables (attributes by name), and per
-        #: instance the getter of its values from ``z`` as a list
-        self.vtype = namedtuple(f"{m.name}_vars", self.names)
-        self.getters = [itemgetter(*col) if len(col) > 1 else _getter1(col[0])
+        self._scalar_views()
+
+    def _scalar_views(self) -> None:
+        """The scalar path's view of one instance's variables (a namedtuple: attributes by
+        name), and per instance the getter of its values from ``z`` as a list."""
+        self.vtype = namedtuple(f"{self.model.name}_vars", self.names)
+        self.getters = [itemgetter(*col) if len(col) > 1 else itemgetter(slice(col[0],
+                                                                               col[0] + 1))
                         for col in self.gidx.T.tolist()]
+
+    # the namedtuple class is made here, so it is not picklable: rebuilt on unpickling
+    def __getstate__(self) -> dict:
+        d = self.__dict__.copy()
+        del d["vtype"], d["getters"]
+        return d
+
+    def __setstate__(self, d: dict) -> None:
+        self.__dict__.update(d)
+        self._scalar_views()
 
 
 class System:
