@@ -46,8 +46,12 @@ The contract (the assembly in :mod:`vscdyn.sim.system` relies on each rule):
    Python raises (``ArithmeticError``, ``ValueError``: a division by zero or an overflow
    where numpy would return inf or nan) the assembly uses ``residual``. The usual way to keep
    one copy of the equations is to write them once against an operations namespace,
-   :data:`NP_OPS` (arrays) or :data:`PY_OPS` (floats). Such a model must keep its parameter
-   arrays the rows of ``_pmat`` (as :class:`Model` builds them: change them in place).
+   :data:`NP_OPS` (arrays) or :data:`PY_OPS` (floats). The parameter arrays are rows of one
+   matrix, ``_pmat``, whose bytes key the cache of the floats: change parameters in place (a
+   rebound array is re-linked into the matrix at the next call); the ``scalar_constants`` are
+   re-read whenever a parameter changes, so they must follow from the parameters.
+   Variables arrive as a namedtuple (read-only attributes). Models without this method
+   (e.g. the damping controllers) keep the numpy residual everywhere.
 """
 
 from __future__ import annotations
