@@ -15,6 +15,8 @@ from concurrent.futures import ProcessPoolExecutor, wait
 from multiprocessing import get_context
 from typing import Any
 
+from .._threads import single_threaded_blas
+
 
 def run_jobs(work: Callable[..., dict[str, Any]], jobs: list[tuple[str, float, str | None]],
              machines: str, tf: float, progress: bool, workers: int | None
@@ -60,6 +62,7 @@ _SHARED: Any = None
 def _init_worker(shared: Any) -> None:
     global _SHARED
     _SHARED = shared
+    single_threaded_blas()
 
 
 def _work_shared(work: Callable[..., dict[str, Any]], name: str, machines: str, dt: float,

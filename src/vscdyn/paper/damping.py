@@ -41,6 +41,7 @@ from typing import Any
 
 import numpy as np
 
+from .._threads import single_threaded_blas
 from ..analysis.eig import eigenanalysis
 from ..analysis.energy import system_energy
 from ..analysis.errors import AnalysisError
@@ -680,7 +681,8 @@ def _parallel(jobs: list[tuple[Callable, tuple]], workers: int | None) -> list[A
     if nw == 1:
         return [f(*a) for f, a in jobs]
     ctx = get_context("fork") if hasattr(os, "fork") else get_context()
-    with ProcessPoolExecutor(max_workers=nw, mp_context=ctx) as pool:
+    with ProcessPoolExecutor(max_workers=nw, mp_context=ctx,
+                             initializer=single_threaded_blas) as pool:
         futs = [pool.submit(f, *a) for f, a in jobs]
         return [fu.result() for fu in futs]
 

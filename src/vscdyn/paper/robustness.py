@@ -36,6 +36,7 @@ from dataclasses import asdict, dataclass, field
 from multiprocessing import get_context
 from typing import Any
 
+from .._threads import single_threaded_blas
 from ..analysis.cct import critical_clearing_time
 from ..analysis.eig import eigenanalysis
 from ..analysis.errors import AnalysisError, CCTBracketError
@@ -304,7 +305,8 @@ def run_jobs(jobs: list[Job], workers: int | None = None, progress: bool = True
             done(key, lambda fn=fn, args=args, kw=kw: _call(fn, args, kw))
         return out, secs
     ctx = get_context("fork") if hasattr(os, "fork") else get_context()
-    with ProcessPoolExecutor(max_workers=nw, mp_context=ctx) as pool:
+    with ProcessPoolExecutor(max_workers=nw, mp_context=ctx,
+                             initializer=single_threaded_blas) as pool:
         futs = {pool.submit(_call, fn, args, kw): key for key, fn, args, kw in jobs}
         for f in as_completed(futs):
             done(futs[f], f.result)
