@@ -84,16 +84,16 @@ def test_energy_damping_shortens_settling_and_speeds_energy_decay(runs):
         # 12 s; with both channels of the controller both settle (9.2 s and 8.4 s measured)
         assert tef[g]["settling_time_s"] < 11.0
         assert tef[g]["settling_time_s"] < base[g]["settling_time_s"]
-    # the system energy decays about 6 times faster (0.49 /s against 0.08 /s measured)
+    # the system energy decays about 7 times faster (0.57 /s against 0.08 /s measured)
     assert tef["energy"]["decay_rate_per_s"] > 3.0 * base["energy"]["decay_rate_per_s"]
     assert tef["v_inj_max"] <= 0.2 + 1e-9  # within the series injection limit
 
 
 def test_first_negative_swings_against_the_paper(runs):
     """First swing as PAPER_CASE.md defines it (from the first downward crossing of p0 after
-    clearing). Measured (MW): G1 160.7 without the UPFC, 95.4 with `ef`, 83.9 with `ef_tef`
-    (-47.8 %); G2 89.4, 88.3, 85.8 (-4.0 %). The series channel alone deepens G2's (94.3 MW):
-    the G2 mode is out of the series branch's reach, the bus-9 voltage (TEFSH) reaches it."""
+    clearing). Measured (MW): G1 160.7 without the UPFC, 95.4 with `ef`, 84.2 with `ef_tef`
+    (-47.6 %); G2 89.4, 88.3, 85.9 (-3.9 %). The series channel alone deepens G2's (94.3 MW);
+    the bus-9 voltage channel (TEFSH) more than offsets that."""
     base, ef, tef, ser = runs["no_upfc"], runs["ef"], runs["ef_tef"], runs["ef_tef_series"]
     red = {g: reduction_pct(base[g]["first_negative_swing_mw"],
                             tef[g]["first_negative_swing_mw"]) for g in GENS}
@@ -150,13 +150,15 @@ def test_choose_gain_on_a_known_curve():
 def test_the_g2_mode_is_out_of_reach_of_l4s_power():
     """The mode sensitivities to a small damping gain: modulating L4's power moves G1's mode,
     hardly G2's (TEF: 1.53 against 0.0025 /s per unit gain, POD: 0.89 against 0.022,
-    measured); the bus-9 voltage channel reaches G2's mode 13 times better than TEF (0.033)
-    and damps it (real part of the residue < 0). Why the paper's 60 % for G2 stays out of
-    reach (report.md)."""
+    measured); the bus-9 voltage channel's reach is shared far more evenly (G1 0.16, G2 0.033
+    per unit K_v) and it damps G2's mode (real part of the residue < 0). Why the paper's 60 %
+    for G2 stays out of reach (report.md)."""
     r = D.mode_residues("detailed")
     for ctrl, share in (("TEF", 0.01), ("POD", 0.05)):
         assert r[ctrl]["G2"]["abs"] < share * r[ctrl]["G1"]["abs"], ctrl
     # TEF adds damping to the G1 mode, TEFSH to the G2 mode
     assert r["TEF"]["G1"]["real"] < 0
     assert r["TEFSH"]["G2"]["real"] < 0
-    assert r["TEFSH"]["G2"]["abs"] > 5 * r["TEF"]["G2"]["abs"]
+    # share of each channel's reach that goes to G2's mode (unit-free): 0.0016 TEF, 0.2 TEFSH
+    share = {c: r[c]["G2"]["abs"] / r[c]["G1"]["abs"] for c in ("TEF", "TEFSH")}
+    assert share["TEFSH"] > 10 * share["TEF"]

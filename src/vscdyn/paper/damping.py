@@ -387,27 +387,45 @@ def _verdicts(m: dict[str, Any]) -> list[str]:
 
 
 def _tef_vs_pod(m: dict[str, Any]) -> list[str]:
-    """The energy-function controller against the conventional POD, in the same numbers."""
+    """The energy-function controller against the conventional POD, in the same numbers: the
+    series channel alone (``ef_tef_series``, the like-for-like comparison: one channel on L4's
+    power each) and both channels (``ef_tef``)."""
     sc, red, eig = m["scenarios"], m.get("reductions_pct", {}), m.get("eigen", {})
-    if not {"ef_tef", "ef_pod"} <= set(sc):
+    if "ef_pod" not in sc:
         return []
 
-    def num(n: str, g: str, what: str) -> str:
-        if what == "red":
-            return _f(red.get(n, {}).get(g, {}).get("first_negative_swing"))
-        if what == "settle":
-            return _f(sc[n].get(g, {}).get("settling_time_s"), "{:.2f}")
-        return _f(eig.get(n, {}).get("per_generator", {}).get(g, {}).get("damping_ratio"),
-                  "{:.3f}")
+    def row(n: str) -> str:
+        parts = []
+        for g in GENERATORS:
+            r = _f(red.get(n, {}).get(g, {}).get("first_negative_swing"))
+            st = _f(sc[n].get(g, {}).get("settling_time_s"), "{:.2f}")
+            z = _f(eig.get(n, {}).get("per_generator", {}).get(g, {}).get("damping_ratio"),
+                   "{:.3f}")
+            parts.append(f"{g} {r} % / {st} s / {z}")
+        en = _f(sc[n].get("energy", {}).get("decay_rate_per_s"), "{:.3f}")
+        return f"`{n}`: " + ", ".join(parts) + f", energy decay {en} /s"
 
-    parts = [f"{g}: first-swing reduction {num('ef_tef', g, 'red')} % against "
-             f"{num('ef_pod', g, 'red')} %, settling {num('ef_tef', g, 'settle')} s against "
-             f"{num('ef_pod', g, 'settle')} s, mode damping ratio {num('ef_tef', g, 'eig')} "
-             f"against {num('ef_pod', g, 'eig')}" for g in GENERATORS]
-    return ["", "Energy-function damping (`ef_tef`) against the conventional POD (`ef_pod`): "
-            + "; ".join(parts) + ". The POD needs a phase design from the residue of one mode "
-            "(below); the energy-function law takes its signals and signs from the energy "
-            "function and needs only a gain."]
+    names = [n for n in ("ef_tef_series", "ef_tef", "ef_pod") if n in sc]
+    ahead = []
+    if "ef_tef" in sc:
+        for g in GENERATORS:
+            for label, get, better in (
+                    ("first-swing reduction", lambda n, g=g: red.get(n, {}).get(g, {}).get(
+                        "first_negative_swing"), max),
+                    ("settling time", lambda n, g=g: sc[n].get(g, {}).get("settling_time_s"),
+                     min),
+                    ("mode damping ratio", lambda n, g=g: eig.get(n, {}).get(
+                        "per_generator", {}).get(g, {}).get("damping_ratio"), max)):
+                a, b = get("ef_tef"), get("ef_pod")
+                if a is not None and b is not None:
+                    ahead.append(f"{g} {label}: {'TEF' if better(a, b) == a else 'POD'}")
+    verdict = (" Ahead (`ef_tef` against `ef_pod`): " + ", ".join(ahead) + ".") if ahead else ""
+    return ["", "Energy-function damping against the conventional POD (first-swing reduction / "
+            "settling time / mode damping ratio from the eigenvalues): "
+            + "; ".join(row(n) for n in names) + "." + verdict + " The POD's lead-lags come "
+            "from a residue-based phase design for one mode (below); the energy-function law's "
+            "signals and signs come from the energy function, its gains and washouts from the "
+            "tuning."]
 
 
 def _reach_lines(res: dict[str, Any] | None, red: dict[str, Any],
@@ -430,16 +448,25 @@ def _reach_lines(res: dict[str, Any] | None, red: dict[str, Any],
         "UPFC's place in this case (its eigenvalue stays put over the whole TEF gain sweep)."]
     if "TEFSH" in res:
         sh = res["TEFSH"]
+        ser, both = (red.get(n, {}).get("G2", {}).get("first_negative_swing")
+                     for n in ("ef_tef_series", "ef_tef"))
+        effect = ""
+        if ser is not None and both is not None:
+            effect = (f" G2's first-swing reduction is {ser:.1f} % with the series channel alone "
+                      f"and {both:.1f} % with both; how much of that is the shunt channel's reach"
+                      " and how much the large-signal coupling through G1's swing, the "
+                      "(small-signal) residues do not tell.")
         text.append(
-            f"The bus-9 voltage reaches it better: the shunt channel TEFSH has |R| = "
-            f"{sh['G2']['abs']:.2g} on the G2 mode (and {sh['G1']['abs']:.2g} on G1's), which "
-            "is what lets `ef_tef` and `pi_tef` reduce G2's first swing at all "
-            "(`ef_tef_series`, without it, deepens it)" + (
-                f"; even so the G2 mode's damping ratio rises only from "
+            f"The bus-9 voltage (the shunt channel TEFSH) shares its reach more evenly: |R| = "
+            f"{sh['G2']['abs']:.2g} on the G2 mode against {sh['G1']['abs']:.2g} on G1's "
+            f"(a G2 share of {sh['G2']['abs'] / sh['G1']['abs']:.2f}, against "
+            f"{t['G2']['abs'] / t['G1']['abs']:.4f} for TEF)" + (
+                f"; the G2 mode's damping ratio rises from "
                 f"{tun_sh['eigen'][0]['modes']['G2']['damping_ratio']:.3f} to "
-                f"{tun_sh['zeta_chosen']:.3f}." if tun_sh else "."))
+                f"{tun_sh['zeta_chosen']:.3f}." if tun_sh else ".") + effect)
     text.append(
-        f"G2's first swing moves by a few per cent ({spread}). The paper's 60 % for G2 is not "
+        f"G2's first-swing reductions stay within a few per cent ({spread}). The paper's 60 % "
+        "for G2 is not "
         "reachable with a UPFC in L4 of this case within its limits (0.2 pu series injection, "
         "of which the pre-fault point already uses 0.13 pu to cancel the series transformer's "
         "reactance; 1 pu shunt current).")

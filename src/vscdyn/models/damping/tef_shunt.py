@@ -9,31 +9,39 @@ between bus ``i`` and its output node ``j`` as (its eq. 2)::
 the UPFC's reactive injection at bus ``i`` less its pre-disturbance value, ``nu_i = d(ln V_i)/dt``.
 
 **Derivation.** The shunt converter's voltage loop holds ``V_i`` at its reference plus the
-auxiliary input ``v_aux`` (an integral loop of 100 /s, fast beside the swings), so
-``nu_i ~ (d v_aux/dt) / V_i`` and the term reads ``dQ_i (d v_aux/dt) / V_i``. Choosing the
-*rate* of the voltage reference against the reactive deviation::
+auxiliary input ``v_aux`` (in ``paper3m`` a reference step settles with a time constant of about
+60 ms, fast beside the swings), so ``nu_i ~ (d v_aux/dt) / V_i`` and the term reads
+``dQ_i (d v_aux/dt) / V_i``. Choosing the *rate* of the voltage reference against the
+reactive deviation::
 
     d v_aux/dt = -K_v dQ_i        =>   dQ_i nu_i = -K_v dQ_i^2 / V_i <= 0              (3)
 
 (a proportional law ``v_aux = -K dQ_i`` would only add the exact derivative
-``-K/(2 V_i) d(dQ_i^2)/dt``: a change of the energy's definition, not dissipation). The
-realisation, with a leak that brings the reference back to ``V_ref`` whatever ``dQ_i`` is left
-after the disturbance, and a limit::
+``-K/(2 V_i) d(dQ_i^2)/dt``: a change of the energy's definition, not dissipation).
 
-    dx_v/dt = -K_v (Q_i - Q_i0) - x_v / T_r        v_aux = clip(x_v, -dv_max, dv_max)
+**Realisation.** ``dQ_i`` is measured against a slow reference ``q_f`` (a low-pass of the
+injection itself), so that after any disturbance, a topology change included, ``dQ_i`` and
+the offset return to zero and the voltage to ``V_ref``; a leak ``T_r`` and a limit complete
+it::
+
+    T_q dq_f/dt = Q_i - q_f             dQ_i = Q_i - q_f
+    dx_v/dt = -K_v dQ_i - x_v / T_r     v_aux = clip(x_v, -dv_max, dv_max)
 
 ``Q_i = Im(V_i conj(I_i))`` with ``I_i = -(i_sh + i_s)`` the UPFC's current into bus ``i``
-(both from the device's own measurements), ``Q_i0`` its value at the initial point (so the
-operating point is unchanged: ``x_v = 0`` there).
+(both from the device's own measurements). At the initial point ``q_f = Q_i`` and ``x_v = 0``:
+the operating point is unchanged.
 
-**Assumptions.** (3) is exact if the voltage loop tracks its reference instantly; its lag,
-the leak (it adds ``-dQ_i x_v / (T_r V_i)``, of either sign, small for ``T_r`` well above the
-swing period), the limits and the converters' own dynamics make it approximate. Measured in
-``paper3m`` (``ef_tef``, 1.3-8 s, ``tests/damping/test_tef_shunt.py``): the shunt term's integral
-is -0.027 pu with this channel against +0.017 without it (the voltage control alone adds
-energy), where (3) would give -0.12: the loop's lag is the weak assumption. What it buys: the
-bus-9 voltage reaches the mode of G2, which the series branch's active-power modulation does
-not (:func:`vscdyn.paper.damping.mode_residues`).
+**Assumptions.** (3) is exact if the voltage loop tracks its reference instantly and ``q_f``
+stands still. The loop's lag, the slow reference (``T_q`` well above the swing periods), the
+leak (it adds ``-dQ_i x_v / (T_r V_i)``, of either sign, small for ``T_r`` well above the swing
+period), the limit (the state is not held at it; the leak bounds it) and the converters' own
+dynamics make it approximate. The output ``dw_pred`` is the rate (3) predicts. Measured in
+``paper3m`` (``tests/damping/test_tef_shunt.py``, from clearing to 8 s): the UPFC's voltage
+control alone adds +0.033 pu of energy through this term; with the channel +0.013, where the
+integral of ``dw_pred`` is -0.17: only part of the ideal rate is realised, the loop's lag being
+the weak assumption.
+What it buys: the bus-9 voltage reaches the mode of G2, which the series branch's active-power
+modulation hardly does (:func:`vscdyn.paper.damping.mode_residues`).
 
 Attributes (strings) of an instance: ``bus`` (i) and ``target`` (the UPFC, as ``"upfc.U1"``,
 whose ``v_aux`` it drives and whose branch currents it reads).
@@ -56,7 +64,7 @@ class TEFSH(Model):
     kind = "tefsh"
     family = "damping"
     init_order = 91
-    states = ("x_v",)
+    states = ("x_v", "q_f")
     links = ("vr", "vi", "ishr", "ishi", "isr", "isi", "v_aux")
     link_addresses: ClassVar[dict[str, str]] = {
         "vr": "bus.{bus}.vr", "vi": "bus.{bus}.vi",
@@ -69,8 +77,8 @@ class TEFSH(Model):
               positive=True),
         Param("dv_max", 0.1, description="limit of the voltage-reference offset |v_aux|",
               positive=True),
-        Param("q0", np.nan, description="reactive injection at the initial point (set at "
-              "initialisation)"),
+        Param("T_q", 5.0, unit="s", description="time constant of the slow reference of the "
+              "reactive injection", positive=True),
     )
     output_names = ("q_inj", "dq", "v_out", "dw_pred")
 
@@ -81,22 +89,26 @@ class TEFSH(Model):
         ii = v.ishi + v.isi
         return -(v.vi * ir - v.vr * ii)
 
+    def mass(self) -> dict[str, np.ndarray]:
+        return {"q_f": self.p.T_q}
+
     def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
         p = self.p
-        dq = self._q(v) - p.q0
-        return {"x_v": -p.K_v * dq - v.x_v / p.T_r,
+        q = self._q(v)
+        return {"q_f": q - v.q_f, "x_v": -p.K_v * (q - v.q_f) - v.x_v / p.T_r,
                 "v_aux": np.clip(v.x_v, -p.dv_max, p.dv_max)}
 
     def init(self, v: VarView, ctx: InitContext) -> None:
-        self.p.q0[:] = self._q(v)
+        v.q_f = self._q(v)
         v.x_v = np.zeros(self.n)
 
     def outputs(self, v: VarView) -> dict[str, np.ndarray]:
         p = self.p
-        dq = self._q(v) - p.q0
+        q = self._q(v)
+        dq = q - v.q_f
         vm = np.maximum(np.hypot(v.vr, v.vi), 1e-6)
         x_dot = -p.K_v * dq - v.x_v / p.T_r
         inside = np.abs(v.x_v) < p.dv_max
         # eq. (3): the rate this channel gives the energy if V_i tracked V_ref + v_aux
-        return {"q_inj": self._q(v), "dq": dq, "v_out": np.clip(v.x_v, -p.dv_max, p.dv_max),
+        return {"q_inj": q, "dq": dq, "v_out": np.clip(v.x_v, -p.dv_max, p.dv_max),
                 "dw_pred": np.where(inside, dq * x_dot / vm, 0.0)}
