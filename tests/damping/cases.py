@@ -46,10 +46,13 @@ def lossless_case(infinite_bus: bool = True) -> Case:
 P_GEN, P_SET, Q_SET, QI_SET = 0.9, 0.5, 0.1, 0.0
 
 
-def smib_series(controller: str | None = None, mesh: bool = False, **params: float):
+def smib_series(controller: str | None = None, mesh: bool = False,
+                shunt: dict[str, float] | None = None, **params: float):
     """The SMIB-with-series-injection case, built (power flow solved with the injections).
 
-    ``controller``: None, ``"TEF"`` or ``"POD"`` (``params`` are its parameters)."""
+    ``controller``: None, ``"TEF"`` or ``"POD"`` (``params`` are its parameters). ``shunt``:
+    parameters of the shunt damping channel ``TEFSH``; the injector's shunt side then holds
+    bus 2's voltage (``v_set``, from the power flow) instead of a fixed reactive power."""
     buses = [Bus("1", PV, v=1.0), Bus("2", PQ), Bus("3", PQ), Bus("4", SLACK, v=1.0)]
     gens = [Generator("G", "1", p_mw=100 * P_GEN, v_set=1.0, mbase=100.0, x_source=0.3),
             Generator("INF", "4", v_set=1.0, mbase=100.0)]
@@ -71,4 +74,10 @@ def smib_series(controller: str | None = None, mesh: bool = False, **params: flo
                 branches=branches, dynamics=dyn).validate()
     pf = power_flow(case, extra_injections={"3": 100 * complex(P_SET, Q_SET),
                                             "2": -100 * complex(P_SET, QI_SET)})
+    if shunt is not None:  # hold bus 2 where the power flow put it; the TEFSH channel on it
+        k2 = [b.name for b in case.buses].index("2")
+        rec = next(d for d in case.dynamics if d.model == "SERIESINJ")
+        rec.params["v_set"] = float(abs(pf.V[k2]))
+        case.dynamics.append(DynRecord("TEFSH", "D2", {**shunt, "_attrs": {
+            "bus": "2", "target": "sinj.S1"}}))
     return prepare(case, pf=pf)

@@ -93,3 +93,33 @@ def test_matrix_pencil_on_simulation_agrees_with_eigenvalues():
     mode = dominant_mode(matrix_pencil(res.t[m], res["gen.G.p"][m], detrend="difference"))
     assert mode.damping_ratio == pytest.approx(lam["damping"], rel=0.02)
     assert mode.freq_hz == pytest.approx(lam["freq_hz"], rel=0.02)
+
+
+def test_shunt_channel_energy_rate_on_the_ideal_device():
+    """TEFSH on the injector whose shunt side holds |V_2| = v_set + v_aux exactly (the premise of
+    eq. 3 of vscdyn.models.damping.tef_shunt), beside TEF: dW/dt from the energy function
+    equals eq. (2) with all three terms, the shunt term ``dQ_i d(ln V_i)/dt`` taking a real
+    part, and equals the channel's own prediction ``dw_pred``. The slow reference and the leak
+    are made inert (T_q, T_r = 1e6 s), so that dQ_i is measured against the pre-disturbance
+    injection as in eq. (1). Measured: the shunt term up to 52 % of the rate, the error 6e-4
+    of the rate's scale (52 % if the shunt term is left out), dw_pred within 3e-4."""
+    built = smib_series("TEF", mesh=True, K_p=0.15, K_q=0.0, T_w=0.05,
+                        shunt={"K_v": 3.0, "T_r": 1e6, "T_q": 1e6, "dv_max": 1.0})
+    res = simulate(built, 1.6, pulse(0.5), dt=0.005, tol=1e-10)
+    e = system_energy(res)
+    m = res.t > T1 + 1e-9
+    t, w = res.t[m], e.w[m]
+    th = np.unwrap(res["bus.2.angle"][m]) - np.unwrap(res["bus.3.angle"][m])
+    dp = res["tef.D1.p_out"][m]
+    q = res["sinj.S1.q_inj"]
+    dqi = (q - q[0])[m]
+    rate_sh = dqi * np.gradient(np.log(res["bus.2.v"][m]), t)
+    pred = -dp * np.gradient(th, t) + rate_sh
+    meas = np.gradient(w, t)
+    scale = np.max(np.abs(pred))
+    assert np.max(np.abs(rate_sh)) > 0.05 * scale  # the shunt channel does part of the work
+    assert np.all(rate_sh[2:-2] <= 1e-9 * scale)  # and it only ever takes energy out (eq. 3)
+    err = np.abs(meas - pred)[2:-2] / scale
+    assert err.max() < 2e-3
+    # the channel's prediction from its own signals is the same term
+    assert np.max(np.abs(res["tefsh.D2.dw_pred"][m] - rate_sh)[2:-2]) < 2e-3 * scale

@@ -122,8 +122,10 @@ class UPFC(Model):
         *PI_STATES,  # inner PI integrators (controller "pi"; otherwise algebraic, = 0)
     )
     #: auxiliary inputs added to P_ref, Q_ref and V_ref: ``0 = -p_aux + sum of contributions``
-    #: (damping controllers, vscdyn.models.damping, add their outputs to these equations)
-    algebs = ("p_aux", "q_aux", "v_aux")
+    #: (damping controllers, vscdyn.models.damping, add their outputs to these equations); and
+    #: ``q_inj``, the reactive power the UPFC injects into bus i (what the shunt damping channel
+    #: measures)
+    algebs = ("p_aux", "q_aux", "v_aux", "q_inj")
     links = ("vr", "vi", "vrj", "vij")
     link_addresses: ClassVar[dict[str, str]] = {
         "vr": "bus.{bus}.vr", "vi": "bus.{bus}.vi",
@@ -311,6 +313,7 @@ class UPFC(Model):
             "vmjr": v.vrj - v.vmjr, "vmji": v.vij - v.vmji,
             "vr": inj_i.real, "vi": inj_i.imag, "vrj": is_n.real, "vij": is_n.imag,
             "p_aux": -v.p_aux, "q_aux": -v.q_aux, "v_aux": -v.v_aux,
+            "q_inj": (Vi * inj_i.conjugate()).imag - v.q_inj,
             "xi_p": p.ki_p * err_p + k_aw * short_s.real,
             "xi_q": p.ki_q * err_q - k_aw * short_s.imag,
             "xi_dc": p.ki_dc * err_dc + k_aw * short_sh.real,
@@ -427,6 +430,7 @@ class UPFC(Model):
         v.p_aux = np.zeros(self.n)
         v.q_aux = np.zeros(self.n)
         v.v_aux = np.zeros(self.n)
+        v.q_inj = (Vi * np.conj(-(ish_n + is_n))).imag
         v.vmir, v.vmii, v.vmjr, v.vmji = Vi.real, Vi.imag, Vj.real, Vj.imag
         ish, is_ = ish_n * rot, is_n * rot
         v.xi_p = is_.real

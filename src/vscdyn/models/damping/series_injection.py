@@ -10,11 +10,17 @@ is the shunt side's fixed reactive demand)::
     I_j = conj((P_L + j Q_L) / V_j)        I_i = -conj((P_L + j Q_i) / V_i)
     0 = -p_aux (+ contributions)           0 = -q_aux (+ contributions)
 
-``p_aux`` and ``q_aux`` are the auxiliary inputs damping controllers add to. This device makes
-the derivation of :mod:`vscdyn.models.damping.tef` exact (``dP_i = -dP_L``, ``dQ_i = 0``); the
-tests use it. The power flow must hold the same injections (e.g. ``extra_injections`` of
-:func:`vscdyn.network.powerflow.power_flow`: ``+S_L`` at ``j``, ``-(p_set + j qi_set)`` at
-``i``).
+``p_aux`` and ``q_aux`` are the auxiliary inputs damping controllers add to. This device
+makes the derivation of :mod:`vscdyn.models.damping.tef` exact (``dP_i = -dP_L``,
+``dQ_i = 0``); the tests use it. The power flow must hold the same injections (e.g.
+``extra_injections`` of :func:`vscdyn.network.powerflow.power_flow`: ``+S_L`` at ``j``,
+``-(p_set + j qi_set)`` at ``i``).
+
+With ``v_set`` the shunt side is an ideal voltage controller instead: ``Q_i`` is free and
+``|V_i| = v_set + v_aux`` (``v_aux`` a third auxiliary input); on it the shunt damping
+channel ``TEFSH`` is exact (the power flow then holds bus ``i`` at ``v_set``, a PV bus
+without active power). ``q_inj`` (algebraic) is the reactive power the device injects into
+bus ``i``, ``-Q_i``.
 """
 
 from __future__ import annotations
@@ -34,7 +40,7 @@ class SERIESINJ(Model):
     kind = "sinj"
     family = "converter"
     init_order = 70
-    algebs = ("p_aux", "q_aux")
+    algebs = ("p_aux", "q_aux", "v_aux", "q_inj")
     links = ("vr", "vi", "vrj", "vij")
     link_addresses: ClassVar[dict[str, str]] = {
         "vr": "bus.{bus}.vr", "vi": "bus.{bus}.vi", "vrj": "bus.{node}.vr",
@@ -43,6 +49,8 @@ class SERIESINJ(Model):
         Param("p_set", description="active power into the line at j (pu)"),
         Param("q_set", 0.0, description="reactive power into the line at j (pu)"),
         Param("qi_set", 0.0, description="reactive power drawn from bus i (pu)"),
+        Param("v_set", np.nan, description="with a value: bus i's voltage magnitude held at "
+              "v_set + v_aux by the shunt side (its reactive power free); nan: qi_set fixed"),
     )
     output_names = ("p_line", "q_line", "p_aux", "q_aux")
 
@@ -52,17 +60,31 @@ class SERIESINJ(Model):
         Vi = v.vr + 1j * v.vi
         Vj = v.vrj + 1j * v.vij
         ij = np.conj((pl + 1j * (p.q_set + v.q_aux)) / Vj)
-        ii = -np.conj((pl + 1j * p.qi_set) / Vi)
+        ii = -np.conj((pl - 1j * v.q_inj) / Vi)  # draws P_L, injects q_inj
         return ii, ij, Vj
 
     def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
+        p = self.p
         ii, ij, _ = self._currents(v)
-        return {"p_aux": -v.p_aux, "q_aux": -v.q_aux, "vr": ii.real, "vi": ii.imag,
-                "vrj": ij.real, "vij": ij.imag}
+        hold = np.isfinite(p.v_set)
+        # q_inj: -qi_set, or free with |V_i| = v_set + v_aux (an ideal voltage-controlled shunt)
+        g_q = np.where(hold, np.hypot(v.vr, v.vi) - np.where(hold, p.v_set, 0.0) - v.v_aux,
+                       -p.qi_set - v.q_inj)
+        return {"p_aux": -v.p_aux, "q_aux": -v.q_aux, "v_aux": -v.v_aux, "q_inj": g_q,
+                "vr": ii.real, "vi": ii.imag, "vrj": ij.real, "vij": ij.imag}
 
     def init(self, v: VarView, ctx: InitContext) -> None:
+        p = self.p
         v.p_aux = np.zeros(self.n)
         v.q_aux = np.zeros(self.n)
+        v.v_aux = np.zeros(self.n)
+        v.q_inj = -p.qi_set.copy()
+        hold = np.isfinite(p.v_set)
+        vm = np.hypot(v.vr, v.vi)
+        bad = hold & (np.abs(vm - np.where(hold, p.v_set, vm)) > 1e-6)
+        if bad.any():
+            raise self.fail(bad, "v_set differs from bus i's voltage in the power flow; solve "
+                            "the power flow with the bus at v_set (or leave v_set unset)")
 
     def outputs(self, v: VarView) -> dict[str, np.ndarray]:
         _ii, ij, Vj = self._currents(v)

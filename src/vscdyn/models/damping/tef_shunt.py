@@ -27,8 +27,10 @@ it::
     T_q dq_f/dt = Q_i - q_f             dQ_i = Q_i - q_f
     dx_v/dt = -K_v dQ_i - x_v / T_r     v_aux = clip(x_v, -dv_max, dv_max)
 
-``Q_i = Im(V_i conj(I_i))`` with ``I_i = -(i_sh + i_s)`` the UPFC's current into bus ``i``
-(both from the device's own measurements). At the initial point ``q_f = Q_i`` and ``x_v = 0``:
+``Q_i`` is the device's variable ``q_inj``: for the UPFC ``Im(V_i conj(I_i))`` with
+``I_i = -(i_sh + i_s)`` its current into bus ``i`` (both from its own measurements); the ideal
+injector ``SERIESINJ`` with ``v_set`` provides the same, and on it (3) is exact (a test checks
+the measured energy rate against it). At the initial point ``q_f = Q_i`` and ``x_v = 0``:
 the operating point is unchanged.
 
 **Assumptions.** (3) is exact if the voltage loop tracks its reference instantly and ``q_f``
@@ -43,8 +45,8 @@ the weak assumption.
 What it buys: the bus-9 voltage reaches the mode of G2, which the series branch's active-power
 modulation hardly does (:func:`vscdyn.paper.damping.mode_residues`).
 
-Attributes (strings) of an instance: ``bus`` (i) and ``target`` (the UPFC, as ``"upfc.U1"``,
-whose ``v_aux`` it drives and whose branch currents it reads).
+Attributes (strings) of an instance: ``bus`` (i) and ``target`` (the device, as
+``"upfc.U1"``, whose ``v_aux`` it drives and whose ``q_inj`` it reads).
 """
 
 from __future__ import annotations
@@ -65,11 +67,10 @@ class TEFSH(Model):
     family = "damping"
     init_order = 91
     states = ("x_v", "q_f")
-    links = ("vr", "vi", "ishr", "ishi", "isr", "isi", "v_aux")
+    links = ("vr", "vi", "q_inj", "v_aux")
     link_addresses: ClassVar[dict[str, str]] = {
-        "vr": "bus.{bus}.vr", "vi": "bus.{bus}.vi",
-        "ishr": "{target}.ishr", "ishi": "{target}.ishi",
-        "isr": "{target}.isr", "isi": "{target}.isi", "v_aux": "{target}.v_aux"}
+        "vr": "bus.{bus}.vr", "vi": "bus.{bus}.vi", "q_inj": "{target}.q_inj",
+        "v_aux": "{target}.v_aux"}
     params = (
         Param("K_v", 2.0, unit="1/s", description="rate of the voltage-reference offset per pu "
               "of reactive-injection deviation (pu voltage / (pu power s))", nonnegative=True),
@@ -84,10 +85,9 @@ class TEFSH(Model):
 
     @staticmethod
     def _q(v: VarView) -> np.ndarray:
-        """The UPFC's reactive injection into bus i (pu): Im(V_i conj(-(i_sh + i_s)))."""
-        ir = v.ishr + v.isr
-        ii = v.ishi + v.isi
-        return -(v.vi * ir - v.vr * ii)
+        """The device's reactive injection into bus i (pu), its variable ``q_inj`` (for the
+        UPFC ``Im(V_i conj(-(i_sh + i_s)))``)."""
+        return v.q_inj
 
     def mass(self) -> dict[str, np.ndarray]:
         return {"q_f": self.p.T_q}
