@@ -94,3 +94,10 @@ def test_damping_scenarios_in_the_main_job(tmp_path):
     assert "## Damping control of the UPFC (issue 6)" in text
     assert "| ef_tef | G1 |" in text and "| pi_tef | G2 |" in text
     assert "Why the G2 goal is out of reach" in text
+    # the headline pointer sits before the "Why" section, once, also after a second append
+    from vscdyn.paper.damping import append_report
+
+    append_report(str(tmp_path), dm)
+    text = (tmp_path / "report.md").read_text()
+    assert text.count("Beyond the paper: ") == 1
+    assert text.index("Beyond the paper: ") < text.index("## Why (or why not)")

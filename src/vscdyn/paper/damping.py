@@ -473,6 +473,29 @@ def _reach_lines(res: dict[str, Any] | None, red: dict[str, Any],
     return ["", " ".join(text)]
 
 
+_POINTER = "Beyond the paper: "
+
+
+def _with_pointer(text: str, m: dict[str, Any]) -> str:
+    """``text`` (report.md) with one paragraph before its "Why" section that gives the damping
+    control's headline numbers (replacing an earlier one)."""
+    lines = [ln for ln in text.split("\n") if not ln.startswith(_POINTER)]
+    text = "\n".join(lines).replace("\n\n\n", "\n\n")
+    sc, red = m.get("scenarios", {}), m.get("reductions_pct", {})
+    why = "\n## Why (or why not)"
+    if "ef_tef" not in sc or why not in text:
+        return text
+    r = {g: red.get("ef_tef", {}).get(g, {}).get("first_negative_swing") for g in GENERATORS}
+    st = {g: sc["ef_tef"].get(g, {}).get("settling_time_s") for g in GENERATORS}
+    para = (f"{_POINTER}with the system-energy (Lyapunov) damping control of both UPFC branches "
+            f"(`ef_tef`, section \"Damping control of the UPFC\" below) the first negative "
+            f"swings fall by {_f(r['G1'])} % (G1) and {_f(r['G2'])} % (G2), and both machines "
+            f"settle (G1 {_f(st['G1'], '{:.1f}')} s, G2 {_f(st['G2'], '{:.1f}')} s); the G2 "
+            "mode is almost out of reach of a UPFC in L4 of this case, as that section shows.")
+    k = text.index(why)
+    return text[:k].rstrip("\n") + "\n\n" + para + "\n" + text[k:]
+
+
 def append_report(out_dir: str, m: dict[str, Any]) -> str:
     """Append (or replace) the damping section of ``report.md``."""
     path = os.path.join(out_dir, "report.md")
@@ -480,6 +503,7 @@ def append_report(out_dir: str, m: dict[str, Any]) -> str:
     mark = "\n## Damping control of the UPFC (issue 6)"
     if mark in text:
         text = text[: text.index(mark)]
+    text = _with_pointer(text, m)
     new = text.rstrip("\n") + "\n" + "\n".join(report_section(m)) + "\n"
     atomic_write_text(path, lambda fh: fh.write(new))
     return path
