@@ -162,3 +162,15 @@ def test_the_g2_mode_is_out_of_reach_of_l4s_power():
     # share of each channel's reach that goes to G2's mode (unit-free): 0.0016 TEF, 0.2 TEFSH
     share = {c: r[c]["G2"]["abs"] / r[c]["G1"]["abs"] for c in ("TEF", "TEFSH")}
     assert share["TEFSH"] > 10 * share["TEF"]
+
+
+def test_run_damping_alone_runs_what_it_was_not_given(tmp_path):
+    """Without results from run_paper, run_damping simulates the scenarios itself, with the
+    reproduction's worker: the same first swing as a direct simulation of the scenario."""
+    m = D.run_damping(tmp_path, "classical", tf=3.0, tuning=False,
+                      names=["no_upfc", "ef_tef"], workers=2)
+    res, _ = D.run_damping_scenario("ef_tef", "classical", tf=3.0)
+    fns = first_negative_swing(res.t, res["gen.G1.p"], T_ON, T_OFF).depth_mw
+    assert m["scenarios"]["ef_tef"]["G1"]["first_negative_swing_mw"] == pytest.approx(fns,
+                                                                                      rel=1e-12)
+    assert (tmp_path / "damping_metrics.json").exists()

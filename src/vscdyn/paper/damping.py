@@ -193,31 +193,11 @@ def energy_metrics(res: Results, delay: float = 0.2, energy: Any = None) -> dict
 def run_damping_scenario(name: str, machines: str, dt: float = DT, tf: float = TF,
                          progress: Callable[[float], None] | None = None
                          ) -> tuple[Results, Built]:
-    """Build and simulate a damping scenario (or one of :data:`SCENARIOS`)."""
-    from .scenarios import build_scenario
+    """Build and simulate a damping scenario (or one of :data:`SCENARIOS`): the reproduction's
+    :func:`~.reproduce.run_scenario`, which knows both."""
+    from .reproduce import run_scenario
 
-    built = (build_damping_scenario(name, machines) if name in DAMPING_SCENARIOS
-             else build_scenario(name, machines))
-    res = simulate(built, tf, [fault()], dt=dt, progress=progress, **_sim_options())
-    res.case = built.case  # type: ignore[attr-defined]
-    return res, built
-
-
-def _work(name: str, machines: str, dt: float, tf: float) -> dict[str, Any]:
-    from .reproduce import _upfc_summary, eig_modes, generator_metrics
-
-    res, built = run_damping_scenario(name, machines, dt, tf)
-    series = {k: res[k] for k in ("gen.G1.p", "gen.G2.p") if k in res}
-    series["t"] = res.t
-    for q in ("p_line", "v_inj"):
-        key = f"{TARGET}.{q}"
-        if key in res:
-            series[key] = res[key]
-    e = system_energy(res)
-    series["system.w_state"] = e.w_state
-    return {"name": name, "status": res.status, "message": res.message,
-            "metrics": generator_metrics(res), "energy": energy_metrics(res),
-            "eig": eig_modes(built), "upfc": _upfc_summary(res), "series": series}
+    return run_scenario(name, machines, dt, tf, progress)
 
 
 def run_damping(out_dir: str | os.PathLike, machines: str | None = None, *, dt: float = DT,
@@ -237,8 +217,12 @@ def run_damping(out_dir: str | os.PathLike, machines: str | None = None, *, dt: 
     names = list(names or ["no_upfc", "ef", *DAMPING_SCENARIOS])
     runs = {n: r for n, r in (runs or {}).items() if n in names}
     todo = [n for n in names if n not in runs]
-    res = _parallel([(_work, (n, machines, dt, tf)) for n in todo], workers) if todo else []
-    runs.update(zip(todo, res, strict=True))
+    if todo:  # the reproduction's worker: same metrics, energy and series as in run_paper
+        from ._pool import run_jobs
+        from .reproduce import _work
+
+        done = run_jobs(_work, [(n, dt, None) for n in todo], machines, tf, False, workers)
+        runs.update({n: done[(n, dt)] for n in todo})
     runs = {n: runs[n] for n in names}
     m: dict[str, Any] = {"machines": machines, "dt_s": dt, "tf_s": tf,
                          "params": {k: {"controller": s.controller, "base": s.base, **s.params,
