@@ -81,34 +81,27 @@ class TEFSH(Model):
         Param("T_q", 5.0, unit="s", description="time constant of the slow reference of the "
               "reactive injection", positive=True),
     )
-    output_names = ("q_inj", "dq", "v_out", "dw_pred")
-
-    @staticmethod
-    def _q(v: VarView) -> np.ndarray:
-        """The device's reactive injection into bus i (pu), its variable ``q_inj`` (for the
-        UPFC ``Im(V_i conj(-(i_sh + i_s)))``)."""
-        return v.q_inj
+    output_names = ("dq", "v_out", "dw_pred")
 
     def mass(self) -> dict[str, np.ndarray]:
         return {"q_f": self.p.T_q}
 
     def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
         p = self.p
-        q = self._q(v)
-        return {"q_f": q - v.q_f, "x_v": -p.K_v * (q - v.q_f) - v.x_v / p.T_r,
+        dq = v.q_inj - v.q_f
+        return {"q_f": dq, "x_v": -p.K_v * dq - v.x_v / p.T_r,
                 "v_aux": np.clip(v.x_v, -p.dv_max, p.dv_max)}
 
     def init(self, v: VarView, ctx: InitContext) -> None:
-        v.q_f = self._q(v)
+        v.q_f = v.q_inj.copy()
         v.x_v = np.zeros(self.n)
 
     def outputs(self, v: VarView) -> dict[str, np.ndarray]:
         p = self.p
-        q = self._q(v)
-        dq = q - v.q_f
+        dq = v.q_inj - v.q_f
         vm = np.maximum(np.hypot(v.vr, v.vi), 1e-6)
         x_dot = -p.K_v * dq - v.x_v / p.T_r
         inside = np.abs(v.x_v) < p.dv_max
         # eq. (3): the rate this channel gives the energy if V_i tracked V_ref + v_aux
-        return {"q_inj": q, "dq": dq, "v_out": np.clip(v.x_v, -p.dv_max, p.dv_max),
+        return {"dq": dq, "v_out": np.clip(v.x_v, -p.dv_max, p.dv_max),
                 "dw_pred": np.where(inside, dq * x_dot / vm, 0.0)}
