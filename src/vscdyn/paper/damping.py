@@ -603,6 +603,19 @@ def tune_tefsh(machines: str, gains: Sequence[float] = (0.0, 0.5, 1.0, 2.0, 4.0,
     return _tuning("TEFSH", "G2", gains, machines, workers, swings)
 
 
+def _sensitivity(mk: Callable[[float], Built], eps: float
+                 ) -> tuple[dict[str, complex], dict[str, dict[str, float]]]:
+    """Per generator's mode ``R = (lambda(eps) - lambda(0)) / eps`` for the case ``mk(gain)``,
+    and the modes at zero gain."""
+    l0, l1 = _em_modes(mk(0.0)), _em_modes(mk(eps))
+    return ({g: (complex(l1[g]["real"], l1[g]["imag"])
+                 - complex(l0[g]["real"], l0[g]["imag"])) / eps for g in GENERATORS}, l0)
+
+
+#: the POD with neutral lead-lags (a pure gain behind the washout), for its residue
+_POD_NEUTRAL = {**POD_PARAMS, "T1": 0.1, "T2": 0.1, "T3": 0.1, "T4": 0.1}
+
+
 def mode_residues(machines: str = "detailed", base: str = "ef", eps: float = 0.02
                   ) -> dict[str, dict[str, Any]]:
     """How far each damping channel reaches each generator's mode: the mode's sensitivity to a
@@ -610,23 +623,17 @@ def mode_residues(machines: str = "detailed", base: str = "ef", eps: float = 0.0
     residue of the loop up to the controller's own transfer function), for ``TEF`` (L4's
     power from the angle rate), ``TEFSH`` (bus 9's voltage from the reactive injection, TEF
     absent) and ``POD`` (L4's power from L6's power, lead-lags neutral)."""
+    makers: dict[str, Callable[[float], Built]] = {
+        "TEF": lambda k: build_case_with(base, machines, "TEF", {**TEF_PARAMS, "K_p": k}),
+        "TEFSH": lambda k: build_case_with(base, machines, None, {},
+                                           {**TEFSH_PARAMS, "K_v": k}),
+        "POD": lambda k: build_case_with(base, machines, "POD", {**_POD_NEUTRAL, "K": k}),
+    }
     out: dict[str, dict[str, Any]] = {}
-    for ctrl, key, prm in (("TEF", "K_p", TEF_PARAMS), ("TEFSH", "K_v", TEFSH_PARAMS),
-                           ("POD", "K", {**POD_PARAMS, "T1": 0.1, "T2": 0.1, "T3": 0.1,
-                                         "T4": 0.1})):
-        if ctrl == "TEFSH":
-            def mk(k: float) -> Built:
-                return build_case_with(base, machines, None, {}, {**TEFSH_PARAMS, "K_v": k})
-        else:
-            def mk(k: float, ctrl: str = ctrl, key: str = key, prm: dict = prm) -> Built:
-                return build_case_with(base, machines, ctrl, {**prm, key: k})
-        l0, l1 = _em_modes(mk(0.0)), _em_modes(mk(eps))
-        out[ctrl] = {}
-        for g in GENERATORS:
-            r = (complex(l1[g]["real"], l1[g]["imag"]) - complex(l0[g]["real"], l0[g]["imag"]))
-            r /= eps
-            out[ctrl][g] = {"abs": abs(r), "real": r.real, "imag": r.imag,
-                            "freq_hz": l0[g]["freq_hz"]}
+    for ctrl, mk in makers.items():
+        R, l0 = _sensitivity(mk, eps)
+        out[ctrl] = {g: {"abs": abs(r), "real": r.real, "imag": r.imag,
+                         "freq_hz": l0[g]["freq_hz"]} for g, r in R.items()}
     return out
 
 
@@ -696,11 +703,10 @@ def pod_phase_design(machines: str = "classical", base: str = "ef", gen: str = "
     """Lead-lag time constants of the POD from the open-loop residue of ``gen``'s mode: the
     mode's sensitivity to a small pure gain ``eps`` (washout only, lead-lags neutral),
     ``R = (lambda(eps) - lambda(0)) / eps``, compensated by :func:`lead_lag_design`."""
-    neutral = {**POD_PARAMS, "T_w": T_w, "T1": 0.1, "T2": 0.1, "T3": 0.1, "T4": 0.1}
-    l0 = _em_modes(build_case_with(base, machines, "POD", {**neutral, "K": 0.0}))[gen]
-    l1 = _em_modes(build_case_with(base, machines, "POD", {**neutral, "K": eps}))[gen]
-    R = (complex(l1["real"], l1["imag"]) - complex(l0["real"], l0["imag"])) / eps
-    return {**lead_lag_design(R, l0["imag"]), "residue_abs": abs(R), "freq_hz": l0["freq_hz"]}
+    R, l0 = _sensitivity(lambda k: build_case_with(base, machines, "POD",
+                                                   {**_POD_NEUTRAL, "T_w": T_w, "K": k}), eps)
+    return {**lead_lag_design(R[gen], l0[gen]["imag"]), "residue_abs": abs(R[gen]),
+            "freq_hz": l0[gen]["freq_hz"]}
 
 
 # ---------------------------------------------------------------------- helpers
