@@ -34,29 +34,18 @@ def _shunt_term(name: str, tf: float, t0: float = 1.16) -> tuple[float, float]:
     without the channel)."""
     res, _ = D.run_damping_scenario(name, "detailed", tf=tf)
     t = res.t
-    m = t >= t0 - 1e-9  # after the events: no duplicated instants
-
-    def g(k):
-        return res[k][m]
-
-    V = g("bus.9.vr") + 1j * g("bus.9.vi")
-    current = -((g("upfc.U1.ishr") + g("upfc.U1.isr")) + 1j * (g("upfc.U1.ishi")
-                                                               + g("upfc.U1.isi")))
+    V = res["bus.9.vr"] + 1j * res["bus.9.vi"]
+    current = -((res["upfc.U1.ishr"] + res["upfc.U1.isr"])
+                + 1j * (res["upfc.U1.ishi"] + res["upfc.U1.isi"]))
     q = (V * np.conj(current)).imag
-    dq = q - _q0(res)
-    term = float(np.sum(0.5 * (dq[1:] + dq[:-1]) * np.diff(np.log(np.abs(V)))))
+    m = t >= t0 - 1e-9  # after the events: no duplicated instants
+    dq, lv = (q - q[0])[m], np.log(np.abs(V[m]))
+    term = float(np.sum(0.5 * (dq[1:] + dq[:-1]) * np.diff(lv)))
     pred = math.nan
     if "tefsh.D2.dw_pred" in res:
-        y = g("tefsh.D2.dw_pred")
+        y = res["tefsh.D2.dw_pred"][m]
         pred = float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t[m])))
     return term, pred
-
-
-def _q0(res) -> float:
-    V = res["bus.9.vr"][0] + 1j * res["bus.9.vi"][0]
-    current = -((res["upfc.U1.ishr"][0] + res["upfc.U1.isr"][0])
-                + 1j * (res["upfc.U1.ishi"][0] + res["upfc.U1.isi"][0]))
-    return float((V * np.conj(current)).imag)
 
 
 def test_the_shunt_channel_takes_energy_out_through_the_shunt_term():
