@@ -15,9 +15,11 @@ voltage reference ``vref`` are parameters set by :meth:`init`.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
-from ..base import Model, Param, VarView
+from ..base import NP_OPS, Model, Param, VarView
 
 BASE_LINKS = ("vf", "vr", "vi", "omega")
 BASE_LINK_ADDRESSES = {"vf": "gen.{gen}.vf", "vr": "bus.{bus}.vr", "vi": "bus.{bus}.vi",
@@ -36,8 +38,9 @@ class ExciterBase(Model):
     link_addresses = BASE_LINK_ADDRESSES
 
     @staticmethod
-    def vt(v: VarView) -> np.ndarray:
-        return np.sqrt(v.vr**2 + v.vi**2)
+    def vt(v: VarView, ops: Any = NP_OPS) -> np.ndarray:
+        """Terminal voltage ``|V|`` (arrays, or one instance's floats with ``ops = PY_OPS``)."""
+        return ops.sqrt(v.vr * v.vr + v.vi * v.vi)
 
     def check_limit(self, what: str, x: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> None:
         """Raise InitializationError if the initial value ``x`` is outside ``[lo, hi]``."""

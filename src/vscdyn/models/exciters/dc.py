@@ -86,13 +86,13 @@ class _DCExciter(ExciterBase):
         ve = p.vref - v.vm - vfb + v.vs
         vl = leadlag_out(ve, v.xl, p.TC, p.TB, ops)
         return {
-            "vm": ops.sqrt(v.vr * v.vr + v.vi * v.vi) - v.vm,
+            "vm": self.vt(v, ops) - v.vm,
             "xl": ve - v.xl,
             "vreg": limited_lag_rhs(p.KA * vl, v.vreg, p.TA, p.VRMIN, p.VRMAX, ops),
             "vp": v.vreg - p.KE * v.vp - quad_sat_times_x(v.vp, k.satA, k.satB, ops),
             "xf": v.vp - v.xf,
             "vs": -v.vs,
-            "vf": (v.vp * v.omega if self.speed_mult else v.vp) - p.vf0,
+            "vf": self._efd(v) - p.vf0,
         }
 
     def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:

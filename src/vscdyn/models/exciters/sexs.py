@@ -48,7 +48,7 @@ class SEXS(ExciterBase):
 
     def _equations(self, v: VarView, p, ops) -> dict[str, np.ndarray]:
         """Arrays (``p = self.p``, NP_OPS) or one instance's floats (PY_OPS, rule 9)."""
-        ve = p.vref - ops.sqrt(v.vr * v.vr + v.vi * v.vi) + v.vs
+        ve = p.vref - self.vt(v, ops) + v.vs
         vl = leadlag_out(ve, v.xl, p.TATB * p.TB, p.TB, ops)
         return {
             "xl": ve - v.xl,
