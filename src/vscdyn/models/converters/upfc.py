@@ -337,23 +337,7 @@ class UPFC(Model):
 
     # ----------------------------------------------------------------- residual
     def residual(self, v: VarView, t: float) -> dict[str, np.ndarray]:
-        u = v._u
-        if u.ndim != 2:  # not the (n_local, n_instances) layout of the assembly
-            return self._signals(v, self.p, _NP, full=False)
-        # one instance at a time on Python floats (the assembly calls residual_scalar itself)
-        names = self.local_names()
-        ps = self.scalar_params()
-        U = u.T.tolist()
-        fs = []
-        for k in range(self.n):
-            x = Floats()
-            x.__dict__.update(zip(names, U[k], strict=True))
-            fs.append(self.residual_scalar(x, ps[k], t))
-        if self.n == 1:  # Python floats broadcast into the assembly's (1,) rows
-            return fs[0]
-        keys = list(fs[0])
-        return dict(zip(keys, np.array([[f[key] for key in keys] for f in fs], dtype=float).T,
-                        strict=True))
+        return self._signals(v, self.p, _NP, full=False)
 
     def residual_scalar(self, v: Any, p: Any, t: float) -> dict[str, float]:
         return self._signals(v, p, _PY, full=False)
