@@ -93,7 +93,7 @@ from ...control.inner import (
     imc_gains,
 )
 from ...errors import CaseError, InitializationError
-from ..base import NP_OPS, PY_OPS, Floats, InitContext, Model, Param, VarView, register
+from ..base import NP_OPS, PY_OPS, InitContext, Model, Param, VarView, register
 
 CONTROLLER_OPTIONS = ("ef", "pi")
 DC_VOLTAGE_OPTIONS = ("reference", "measured")
@@ -216,18 +216,10 @@ class UPFC(Model):
         """The controller-slot objects for parameters ``p`` (arrays, or one instance's floats;
         the latter are cached by their parameter values)."""
         if ops is _PY:
-            # the scalar parameters' namespace is rebuilt when a parameter changes, so the
-            # controllers looked up for it can stay on it
-            d = p.__dict__ if type(p) is Floats else None
-            hit = d.get("_upfc_controllers") if d is not None else None
-            if hit is not None and hit[0] is self:
-                return hit[1]
             key = (p.r1, p.r2, p.r3, p.r4, p.R_sh, p.R_s, p.X_sh, p.X_s, p.a_pi)
             ctrl = self._ctrl_cache.get(key)
             if ctrl is None:
                 ctrl = self._ctrl_cache[key] = self._make_controllers(p, ops)
-            if d is not None:
-                d["_upfc_controllers"] = (self, ctrl)
             return ctrl
         return self._make_controllers(p, ops)
 
