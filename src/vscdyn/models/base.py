@@ -212,13 +212,6 @@ class Model:
                     raise CaseError(f"{self.name} {self.names[i]!r}: parameter {p.name!r} must "
                                     f"be non-negative, got {col[i]}", source)
             cols[p.name] = col
-        # the parameter arrays are the rows of one matrix (one ``tobytes`` keys the scalar
-        # path's cache, :meth:`scalar_params`)
-        self._pmat = np.array([cols[p.name] for p in self.params], dtype=float).reshape(
-            len(self.params), self.n)
-        cols = {p.name: self._pmat[k] for k, p in enumerate(self.params)}
-        self._scalar_cache: tuple[bytes, list[Floats]] | None = None
-        self._pmat_stamp = 0
         for i, vals in enumerate(values):
             unknown = set(vals) - known
             if unknown:
@@ -226,6 +219,10 @@ class Model:
                     f"{self.name} {self.names[i]!r}: unknown parameter(s) {sorted(unknown)}; "
                     f"known: {sorted(known)}", source)
         self.p = ParamView(cols)
+        # the parameter arrays are the rows of one matrix (one ``tobytes`` keys the scalar
+        # path's cache, :meth:`scalar_params`)
+        self._scalar_cache: tuple[bytes, list[Floats]] | None = None
+        self._link_params()
         self.check()
 
     # ---------------------------------------------------------------- contract
