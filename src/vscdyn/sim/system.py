@@ -50,8 +50,8 @@ class Block:
         #: per instance, the global index of each local variable (scalar path)
         self.inst_addr = [dict(zip(self.names, col, strict=True))
                           for col in self.gidx.T.tolist()]
-        #: (local row, state, lower-limit parameter, upper-limit parameter)
-        self.nw_names = [(self.pos[st], st, lo, hi) for st, (lo, hi) in m.nonwindup.items()]
+        #: (state, lower-limit parameter, upper-limit parameter)
+        self.nw_names = [(st, lo, hi) for st, (lo, hi) in m.nonwindup.items()]
         self.scalar = (type(m).residual_scalar is not Model.residual_scalar
                        and 0 < m.n <= m.scalar_max_n)
         self._scalar_views()
@@ -339,7 +339,7 @@ class System:
     def _scalar_nonwindup(b: Block, zl: list[float], out: list[dict], ps: list) -> None:
         """The non-windup rule of :meth:`_local` on the scalar path's dicts (``zl``: the
         point as a list)."""
-        for j, (_k, st, lo, hi) in enumerate(b.nw_names):
+        for j, (st, lo, hi) in enumerate(b.nw_names):
             for i, r in enumerate(out):
                 f = r.get(st)
                 if f is None:
