@@ -357,6 +357,8 @@ def test_no_reader_imports_or_evaluates_code():
     pattern = re.compile(r"\b(import_module|__import__|eval|exec)\(")
     allowed = {("models/converters/__init__.py", 'importlib.import_module(f"{__name__}.upfc")'),
                ("analysis/errors.py", "return importlib.import_module(module)"),
+               # the job pool's preload: modules of this package named by the calling code
+               ("jobs/_local.py", "importlib.import_module(mod)"),
                # the study's lazy names: a fixed table of its own modules
                ("studies/paper3m/__init__.py",
                 "return getattr(importlib.import_module(_WHERE[name], __name__), name)")}

@@ -67,7 +67,7 @@ def start(tmp_path, n=8, secs=30.0, workers=2):
     assert line.strip() == "ready", proc.stderr.read()
     time.sleep(0.3)  # the other workers are inside their long jobs
     helpers = descendants(proc.pid)
-    assert len(helpers) >= 3  # fork server, resource tracker, workers
+    assert len(helpers) >= 2  # the workers (and with a fork server, it and the resource tracker)
     return proc, out, helpers
 
 

@@ -52,7 +52,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from .errors import CCTBracketError, CCTError
 
@@ -230,6 +229,8 @@ def smib_equal_area_cct(
 
     reach.terminal = True  # type: ignore[attr-defined]
     reach.direction = 1.0  # type: ignore[attr-defined]
+    from scipy.integrate import solve_ivp  # here: the package's import does not pay for it
+
     sol = solve_ivp(
         rhs, (0.0, t_max), [d0, 0.0], method="DOP853", rtol=1e-12, atol=1e-12, events=reach
     )

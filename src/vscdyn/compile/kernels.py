@@ -108,6 +108,7 @@ def load(name: str, digest: str, text: str) -> ModuleType:
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
         tmp.write_text(text)
         os.replace(tmp, path)
+    _write_bytecode(path)
     modname = f"vscdyn_vk_{key.lower()}"
     spec = importlib.util.spec_from_file_location(modname, path)
     mod = importlib.util.module_from_spec(spec)
@@ -115,6 +116,20 @@ def load(name: str, digest: str, text: str) -> ModuleType:
     spec.loader.exec_module(mod)  # our own generated file, never data
     _MODULES[key] = mod
     return mod
+
+
+def _write_bytecode(path: Path) -> None:
+    """Write the bytecode of a generated module beside it once (``__pycache__``, checked
+    against the source's time and size by the import), even when Python writes none
+    (``PYTHONDONTWRITEBYTECODE``): the sources of the larger models run to about 100 kB,
+    which each process would otherwise compile again. Without it the import compiles."""
+    import py_compile
+
+    try:
+        if not os.path.exists(importlib.util.cache_from_source(str(path))):
+            py_compile.compile(str(path), doraise=True)
+    except (OSError, py_compile.PyCompileError):
+        pass
 
 
 @contextlib.contextmanager
@@ -187,7 +202,11 @@ def timed_first_call(fn, *args, block: bool = True) -> bool:
     if before:  # compiled or loaded earlier in this process: no lock, nothing to time
         fn(*args)
         return True
-    with compile_lock(fn, block) as got:
+    # in numba's cache: loaded without the lock (another process compiling or loading
+    # another kernel of the module need not be waited for; at worst, a cache entry for
+    # another signature, it compiles here once more)
+    lock = contextlib.nullcontext(True) if is_cached(fn) else compile_lock(fn, block)
+    with lock as got:
         if not got:
             return False
         t0, c0 = time.perf_counter(), time.process_time()

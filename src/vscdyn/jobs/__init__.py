@@ -16,12 +16,14 @@ results so far have already been handed to ``on_result``, and the exception prop
 
 Backends:
 
-- ``"local"`` (default): a process pool (``forkserver`` where available, else ``spawn``),
-  ``workers`` processes (default: the number of cores), each with one BLAS thread; with one
-  worker or one job it runs inline. Each worker watches the process that started it and exits
-  within about a second when that process dies (even by SIGKILL), so no orphan keeps
-  running. The fork server imports ``fn``'s module (one of this package's) and the modules
-  ``preload=`` names once, and the workers are forked from it with them.
+- ``"local"`` (default): a process pool, ``workers`` processes (default: the number of
+  cores), each with one BLAS thread; with one worker or one job it runs inline. The workers
+  are forked from this process on Linux when it runs no other thread (they start with what
+  it has imported and loaded), else from a fork server (``forkserver`` where available, else
+  ``spawn``), which imports ``fn``'s module (one of this package's) and the modules
+  ``preload=`` names once; when forking from this process, it imports those modules itself
+  first. Each worker watches the process that started it and exits within about a second
+  when that process dies (even by SIGKILL), so no orphan keeps running.
 - ``"inline"``: one job after the other in this process.
 - ``"dask"``: ``scheduler`` is a Dask scheduler address or a ``distributed.Client``.
 

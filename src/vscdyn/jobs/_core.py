@@ -57,10 +57,13 @@ def run_jobs(fn: Callable[[Any], Any], items: Iterable[tuple[Any, Any]], *,
              preload: tuple[str, ...] = ()) -> list[JobResult]:
     """Run ``fn(arg)`` for every ``(key, arg)`` of ``items``; results in item order.
 
-    See :mod:`vscdyn.jobs`. ``max_in_flight`` bounds the jobs submitted but not finished
-    (default: twice the worker slots), so that an interruption loses little work.
-    ``preload``: modules the local workers' fork server imports once, besides ``fn``'s
-    own, so that each worker does not import them again.
+    See :mod:`vscdyn.jobs`. When ``on_result`` returns items ``(key, arg)``, they are run
+    too, after those queued before them, and their results appended. ``max_in_flight``
+    bounds the jobs submitted but not finished (default: twice the worker slots), so that an
+    interruption loses little work.
+    ``preload``: modules imported once for the local workers, besides ``fn``'s own, so
+    that each worker does not import them again: by this process before it forks them, or
+    by their fork server (:func:`._local.start_method`).
     """
     if scheduler is not None and backend == "local":
         backend = "dask"
@@ -73,14 +76,20 @@ def run_jobs(fn: Callable[[Any], Any], items: Iterable[tuple[Any, Any]], *,
         r = JobResult(jobs[i][0], value, error)
         results[i] = r
         bar.update(error is not None)
-        if on_result is not None:
-            on_result(r)
+        more = on_result(r) if on_result is not None else None
+        if more:  # follow-up jobs, queued behind the others
+            more = list(more)
+            jobs.extend(more)
+            results.extend([None] * len(more))
+            bar.grow(len(more))
 
     try:
         nw = workers if workers is not None else default_workers()
         if backend == "inline" or (backend == "local" and min(nw, len(jobs)) <= 1):
-            for i, (_, arg) in enumerate(jobs):
-                finish(i, *call(fn, arg))
+            i = 0
+            while i < len(jobs):  # (grows when on_result adds jobs)
+                finish(i, *call(fn, jobs[i][1]))
+                i += 1
         elif backend == "local":
             from ._local import LocalPool
 
@@ -108,15 +117,13 @@ def _run_pool(pool: Any, fn: Callable[[Any], Any], jobs: list[tuple[Any, Any]],
               finish: Callable[[int, Any, str | None], None], max_in_flight: int | None) -> None:
     window = max_in_flight or 2 * pool.slots
     inflight: dict[Any, int] = {}
-    queue = iter(range(len(jobs)))
+    nxt = 0  # the next job to submit (``jobs`` grows with follow-up jobs)
     clean = False
     try:
         while True:
-            while len(inflight) < window:
-                i = next(queue, None)
-                if i is None:
-                    break
-                inflight[pool.submit(call, fn, jobs[i][1])] = i
+            while len(inflight) < window and nxt < len(jobs):
+                inflight[pool.submit(call, fn, jobs[nxt][1])] = nxt
+                nxt += 1
             if not inflight:
                 break
             done, _ = wait(list(inflight), timeout=0.5, return_when=FIRST_COMPLETED)

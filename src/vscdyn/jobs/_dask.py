@@ -35,14 +35,12 @@ def run_dask(scheduler: Any, fn: Callable[[Any], Any], jobs: list[tuple[Any, Any
     slots = max(1, sum(nthreads.values())) if nthreads else 1
     window = max_in_flight or 2 * slots
     inflight: dict[Any, int] = {}
-    queue = iter(range(len(jobs)))
+    nxt = 0  # the next job to submit (``jobs`` grows with follow-up jobs)
     try:
         while True:
-            while len(inflight) < window:
-                i = next(queue, None)
-                if i is None:
-                    break
-                inflight[client.submit(call, fn, jobs[i][1], pure=False)] = i
+            while len(inflight) < window and nxt < len(jobs):
+                inflight[client.submit(call, fn, jobs[nxt][1], pure=False)] = nxt
+                nxt += 1
             if not inflight:
                 break
             done = distributed.wait(list(inflight), return_when="FIRST_COMPLETED").done

@@ -1,19 +1,23 @@
 """Local worker processes that cannot outlive the process that started them.
 
-Each worker runs a daemon thread that checks every quarter second whether the parent (the
+The workers are forked from this process (:func:`start_method`) or from a fork server. Each
+worker runs a daemon thread that checks every quarter second whether the parent (the
 process that created the pool, not the fork server) is still alive, comparing its start time
 on Linux so that a reused process id or a zombie counts as dead; when it is gone the worker
-exits at once. The fork server and the resource tracker then see their pipes close and exit
+exits at once. A fork server and the resource tracker then see their pipes close and exit
 too. Ctrl-C is ignored in the workers: the parent handles it and ends them.
 """
 
 from __future__ import annotations
 
+import importlib
 import multiprocessing
 import os
 import signal
+import sys
 import threading
 import time
+import warnings
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
@@ -58,6 +62,8 @@ def init_worker(env: dict[str, str], parent: int, start: str | None) -> None:
     """Pool initializer: the parent's environment, one BLAS thread, the parent watchdog."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if hasattr(signal, "SIGHUP"):  # a forked worker inherits the parent's handlers
+        signal.signal(signal.SIGHUP, signal.SIG_DFL)
     # a fork-server child inherits the server's environment; give it the parent's
     os.environ.clear()
     os.environ.update(env)
@@ -69,16 +75,45 @@ def init_worker(env: dict[str, str], parent: int, start: str | None) -> None:
 _THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
-def mp_context(preload: tuple[str, ...] = ()) -> multiprocessing.context.BaseContext:
-    """``forkserver`` where available (POSIX), else ``spawn``; never plain ``fork``.
+#: ``VSCDYN_START_METHOD``: how the workers start (``fork``, ``forkserver`` or ``spawn``)
+#: instead of the choice of :func:`start_method`
+START_ENV = "VSCDYN_START_METHOD"
 
-    The fork server preloads this package (and so numpy/scipy) and the modules ``preload``
-    names (the job function's module, what its jobs import), so the workers start without
-    importing them again; forking from a single-threaded server is safe even when this
-    process runs threads (a Dask client, a progress thread). The server is started by the
-    first pool of the process: ``preload`` of a later pool adds nothing to it.
+
+def start_method() -> str:
+    """How the workers start: ``fork`` (forked from this process, which has imported
+    everything the jobs need already) on Linux when this process runs no other Python
+    thread; else ``forkserver`` where available (POSIX), else ``spawn``.
+
+    Forking a process with a second thread that holds a lock (a Dask client, a progress
+    thread) could leave the child stuck, so a process with threads gets the fork server,
+    which is single-threaded. The BLAS libraries' own worker threads do not count: they stop
+    around a fork (their ``pthread_atfork`` handlers).
     """
-    if "forkserver" in multiprocessing.get_all_start_methods():
+    env = os.environ.get(START_ENV, "").strip().lower()
+    methods = multiprocessing.get_all_start_methods()
+    if env in methods:
+        return env
+    if sys.platform.startswith("linux") and threading.active_count() == 1 and \
+            threading.current_thread() is threading.main_thread():
+        return "fork"
+    return "forkserver" if "forkserver" in methods else "spawn"
+
+
+def mp_context(preload: tuple[str, ...] = (), method: str | None = None
+               ) -> multiprocessing.context.BaseContext:
+    """The context of :func:`start_method` (or ``method``).
+
+    Forked workers start with every module of this process and what it has loaded
+    (compiled kernels included). The fork server instead preloads this package (and so
+    numpy/scipy) and the modules ``preload`` names (the job function's module, what its jobs
+    import), so the workers start without importing them again. The server is started by
+    the first pool of the process: ``preload`` of a later pool adds nothing to it.
+    """
+    method = method or start_method()
+    if method == "fork":
+        return multiprocessing.get_context("fork")
+    if method == "forkserver":
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload(list(dict.fromkeys(("vscdyn.jobs._local", *preload))))
         return ctx
@@ -93,13 +128,30 @@ class LocalPool:
         for var in _THREAD_VARS:  # BLAS reads these at load time in a spawned worker
             env.setdefault(var, "1")
         pid = os.getpid()
-        self.pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp_context(preload),
+        self.method = start_method()
+        if self.method == "fork":
+            # imported here once, before the workers are forked: the modules of this package
+            # the caller names (the job function's, a study's warm-up), never one from data
+            for mod in preload:
+                if not mod.startswith("vscdyn."):
+                    continue
+                try:
+                    importlib.import_module(mod)
+                except ImportError:  # as the fork server does: the workers import it
+                    pass
+        self.pool = ProcessPoolExecutor(max_workers=workers,
+                                        mp_context=mp_context(preload, self.method),
                                         initializer=init_worker,
                                         initargs=(env, pid, proc_start_time(pid)))
         self.slots = workers
 
     def submit(self, fn: Any, *args: Any) -> Any:
-        return self.pool.submit(fn, *args)
+        if self.method != "fork":
+            return self.pool.submit(fn, *args)
+        with warnings.catch_warnings():  # Python >= 3.12 counts the BLAS threads as threads
+            warnings.filterwarnings("ignore", message=".*multi-threaded.*fork",
+                                    category=DeprecationWarning)
+            return self.pool.submit(fn, *args)
 
     def processes(self) -> list[Any]:
         procs = getattr(self.pool, "_processes", None) or {}

@@ -27,6 +27,13 @@ class Progress:
                 self.bar = tqdm(total=total, initial=initial, desc=self.label, unit="job",
                                 file=sys.stderr)
 
+    def grow(self, n: int) -> None:
+        """``n`` more jobs to run (follow-up jobs)."""
+        self.total += n
+        if self.bar is not None:
+            self.bar.total = self.total
+            self.bar.refresh()
+
     def update(self, failed: bool) -> None:
         self.done += 1
         self.failed += bool(failed)

@@ -1,10 +1,11 @@
-"""What the fork server of the paper job's worker pool imports (:data:`.runs.PRELOAD`): the
-study's modules, and one scenario of each kernel structure built once (:func:`warm`), so
-that each worker forked from the server starts with the models traced, their generated
-kernels imported and the machine code numba's cache holds loaded, instead of doing it again
-in each worker. Kernels the cache does not hold are left to the workers
-(:func:`vscdyn.compile.kernels.load_only`): two of them then compile different ones at the
-same time.
+"""What is imported once for the paper job's workers (:data:`.runs.PRELOAD`; by the process
+that forks them, or by their fork server): the study's modules, matplotlib for the figures,
+and one scenario of each kernel structure built once (:func:`warm`), so that each worker
+forked from it starts with the models traced, their generated kernels imported and the
+machine code numba's cache holds loaded, instead of doing it again in each worker (or
+importing matplotlib for its figures). Kernels the cache does not hold are left to the
+workers (:func:`vscdyn.compile.kernels.load_only`): two of them then compile different ones
+at the same time.
 
 Building a scenario is deterministic and the built systems are thrown away; a worker builds
 its own from the same data (the damping scenarios' case and power flow, kept per process, are
@@ -17,7 +18,7 @@ from __future__ import annotations
 
 from vscdyn.compile import kernels
 
-from . import tuning  # noqa: F401 - imported for the workers
+from . import figure_jobs, tuning  # noqa: F401 - imported for the workers
 from .runs import build_any
 from .settings import default_machines
 
@@ -40,7 +41,16 @@ def warm(machines: str | None = None) -> None:
             build_any(name, machines)
 
 
-try:
-    warm()
-except Exception:  # noqa: BLE001, S110 - a warm-up only: the workers do the work themselves
-    pass
+def figures() -> None:
+    """matplotlib's pyplot on the Agg backend, imported for the figure jobs."""
+    from vscdyn.plot import style
+
+    style.batch()
+    style.pyplot()
+
+
+for _step in (warm, figures):
+    try:
+        _step()
+    except Exception:  # noqa: BLE001, S110 - a warm-up only: the workers do the work themselves
+        pass

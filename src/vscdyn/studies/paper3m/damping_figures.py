@@ -57,32 +57,42 @@ def tuning_figure(tun: dict[str, Any], path: str) -> str:
     return path
 
 
+#: the damping study's trace figures
+TRACE_FIGURES = ("fig_damping_p.png", "fig_damping_energy.png")
+
+
 def trace_figures(out: str, series: dict[str, dict[str, np.ndarray]]) -> None:
     """``fig_damping_p.png`` (G1 and G2 power) and ``fig_damping_energy.png`` (the system
     energy's state-function part) of the damping scenarios."""
+    for fname in TRACE_FIGURES:
+        trace_figure(out, fname, series)
+
+
+def trace_figure(out: str, fname: str, series: dict[str, dict[str, np.ndarray]]) -> None:
+    """One figure of :data:`TRACE_FIGURES` (see :func:`trace_figures`)."""
     plt = _pyplot()
-    fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
-    for n, s in series.items():
+    if fname == "fig_damping_p.png":
+        fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+        for n, s in series.items():
+            for a, g in zip(ax, GENERATORS, strict=True):
+                if f"gen.{g}.p" in s:
+                    a.plot(s["t"], s[f"gen.{g}.p"], lw=0.9, label=n)
         for a, g in zip(ax, GENERATORS, strict=True):
-            if f"gen.{g}.p" in s:
-                a.plot(s["t"], s[f"gen.{g}.p"], lw=0.9, label=n)
-    for a, g in zip(ax, GENERATORS, strict=True):
-        a.set_ylabel(f"{g} P (MW)")
+            a.set_ylabel(f"{g} P (MW)")
+            a.grid(alpha=0.3)
+            a.legend(fontsize=8)
+        ax[1].set_xlabel("t (s)")
+        style.fixed_layout(fig, top=0.15, hspace=0.2)
+    else:
+        fig, a = plt.subplots(figsize=(9, 3.5))
+        for n, s in series.items():
+            if "system.w_state" in s:
+                a.semilogy(s["t"], np.maximum(np.abs(s["system.w_state"]), 1e-6), lw=0.9,
+                           label=n)
+        a.set_xlabel("t (s)")
+        a.set_ylabel("|W - W_path| (pu rad)")
         a.grid(alpha=0.3)
         a.legend(fontsize=8)
-    ax[1].set_xlabel("t (s)")
-    style.fixed_layout(fig, top=0.15, hspace=0.2)
-    _save(fig, os.path.join(out, "fig_damping_p.png"))
-    plt.close(fig)
-    fig, a = plt.subplots(figsize=(9, 3.5))
-    for n, s in series.items():
-        if "system.w_state" in s:
-            a.semilogy(s["t"], np.maximum(np.abs(s["system.w_state"]), 1e-6), lw=0.9,
-                       label=n)
-    a.set_xlabel("t (s)")
-    a.set_ylabel("|W - W_path| (pu rad)")
-    a.grid(alpha=0.3)
-    a.legend(fontsize=8)
-    style.fixed_layout(fig, top=0.15)
-    _save(fig, os.path.join(out, "fig_damping_energy.png"))
+        style.fixed_layout(fig, top=0.15)
+    _save(fig, os.path.join(out, fname))
     plt.close(fig)

@@ -29,9 +29,9 @@ from vscdyn.errors import CaseError
 from vscdyn.sim.results import atomic_write_text
 from vscdyn.validate import check_run
 
-from .damping import draw_tuning_figures, run_damping
-from .damping_figures import trace_figures
+from .damping import run_damping
 from .damping_scenarios import DAMPING_SCENARIOS
+from .figure_jobs import figure_jobs
 from .figures import make_figures
 from .metrics import clean, dt_check, reductions
 from .report import write_report
@@ -46,9 +46,10 @@ DAMPING_RUNS = ("no_upfc", "ef", *DAMPING_SCENARIOS)
 
 
 class _Figures:
-    """Draws each group of figures in this process once its runs are in (called from
-    :func:`.runs.run_many` as each job finishes): the paper's figures (``names`` at step
-    ``dt``), the damping traces and, once every tuning job is done, the tuning figures."""
+    """Queues each group of figures as jobs of the pool once its runs are in (called from
+    :func:`.runs.run_many` as each job finishes; :mod:`.figure_jobs`): the paper's figures
+    (``names`` at step ``dt``), the damping traces and, once every tuning job is done, the
+    tuning figures. ``paper_written``: the paper's figures, once drawn."""
 
     def __init__(self, out: str, machines: str, dt: float, names: list[str], paper: bool,
                  damping: bool, n_tasks: int, values: dict):
@@ -58,28 +59,44 @@ class _Figures:
         self.n_tasks = n_tasks
         self.values = values
         self.series: dict[str, Any] = {}
-        self.paper_written: list[str] | None = None
-        self.traces = self.tuning = False
+        self.queued: dict[str, list[str]] = {}  # group: its files
+        self.drawn: set[str] = set()
 
-    def add(self, key: Any, value: Any) -> None:
+    def add(self, key: Any, value: Any) -> list:
+        if isinstance(key, tuple) and key[:1] == ("figure",):
+            self.drawn.add(key[1])
+            return []
         if isinstance(key, RunSpec) and key.dt == self.dt:
             self.series[key.name] = value["series"]
         have = self.series
-        if self.paper_written is None and self.names and all(n in have for n in self.names):
-            self.paper_written = make_figures(self.out, {n: have[n] for n in self.names})
-        if self.damping and not self.traces and all(n in have for n in DAMPING_RUNS):
-            trace_figures(self.out, {n: have[n] for n in DAMPING_RUNS})
-            self.traces = True
-        if self.damping and not self.tuning and len(self.values) == self.n_tasks:
-            draw_tuning_figures(self.out, tuning_entries(self.machines, self.values))
-            self.tuning = True
+        jobs: list = []
+        if "paper" not in self.queued and self.names and all(n in have for n in self.names):
+            jobs += self._queue("paper", {n: have[n] for n in self.names})
+        if self.damping and "damping" not in self.queued and \
+                all(n in have for n in DAMPING_RUNS):
+            jobs += self._queue("damping", {n: have[n] for n in DAMPING_RUNS})
+        if self.damping and "tuning" not in self.queued and len(self.values) == self.n_tasks:
+            jobs += self._queue("tuning", tuning_entries(self.machines, self.values))
+        return jobs
+
+    def _queue(self, group: str, data: dict[str, Any]) -> list:
+        jobs = figure_jobs(group, self.out, data)
+        self.queued[group] = [k[1] for k, _ in jobs]
+        return jobs
+
+    def done(self, group: str) -> bool:
+        return group in self.queued and all(f in self.drawn for f in self.queued[group])
+
+    @property
+    def paper_written(self) -> list[str] | None:
+        return self.queued["paper"] if self.done("paper") else None
 
 
 def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *,
               machines: str | None = None, dt: float = DT, tf: float = TF,
               scenarios: list[str] | None = None, workers: int | None = None,
               check_dt: bool = True, figures: bool = True, damping: bool = True,
-              analysis: bool = False) -> dict[str, Any]:
+              analysis: bool = False, timeline: list | None = None) -> dict[str, Any]:
     """Run the reproduction and write ``metrics.json``, ``NAME.csv``, figures, ``report.md``.
 
     ``machines``: ``"detailed"`` (default when available) or ``"classical"``; ``dt``: time
@@ -92,6 +109,8 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
     resistance and the outer-loop gains, critical clearing times) and append its
     ``robustness.md`` to ``report.md``. With ``progress``, a line per finished run and a
     closing summary. Returns the metrics dictionary (as written to ``metrics.json``).
+    ``timeline`` (for the benchmark) gets ``(label, pid, start, end)`` of each job and of
+    this process's figures and reports (``time.time()``).
     """
     out = os.fspath(out_dir)
     os.makedirs(out, exist_ok=True)
@@ -126,8 +145,9 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
     # worker): one BLAS thread, as in the workers
     with _one_blas_thread():
         done = run_many(specs, workers, progress, tasks=tasks, on_done=figs.add,
-                        values=values, compiled=compiled)
+                        values=values, compiled=compiled, timeline=timeline)
     wall = time.perf_counter() - t0
+    t_pool = time.time()
     results = {n: done[(n, dt)] for n in names}
     metrics: dict[str, Any] = {
         "case": "paper3m", "machines": machines,
@@ -163,7 +183,7 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
         metrics["damping"] = run_damping(
             out, machines, dt=dt, tf=tf, workers=workers, runs=have,
             tuned=tuning_entries(machines, values) if full else None,
-            drawn=figs.traces and figs.tuning)
+            drawn=figs.done("damping") and figs.done("tuning"))
     if analysis:
         metrics["robustness"] = run_robustness(out, machines=machines, workers=workers,
                                                progress=progress)
@@ -173,6 +193,8 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
         with open(os.path.join(out, "robustness.md"), encoding="utf-8") as fh:
             section = fh.read()
         atomic_write_text(rep, lambda f: f.write(text.rstrip() + "\n\n" + section))
+    if timeline is not None:
+        timeline.append(("after the pool", os.getpid(), t_pool, time.time()))
     if progress:
         print(summary(out, metrics, time.perf_counter() - t0), file=sys.stderr, flush=True)
     return metrics

@@ -114,36 +114,56 @@ def work(spec: RunSpec) -> dict[str, Any]:
 
 
 def job(arg: tuple[str, tuple]) -> tuple[Any, dict[str, float]]:
-    """One job of :func:`run_many` in a worker: ``("run", (spec,))`` (:func:`work`) or a
-    tuning job ``(kind, args)`` (:func:`.tuning.run_task`); returns its value and the kernel
+    """One job of :func:`run_many` in a worker: ``("run", (spec,))`` (:func:`work`), a figure
+    ``("figure", args)`` (:func:`.figure_jobs.draw`) or a tuning job ``(kind, args)``
+    (:func:`.tuning.run_task`); returns its value and the kernel
     compilation it caused in this process (``compile_s``, ``compile_cpu_s``, ``compiled``), its
     CPU time (``cpu_s``) and the ``pid``."""
     kind, args = arg
     before = dict(kernels.STATS)
-    c0 = time.process_time()
+    start, c0 = time.time(), time.process_time()
     if kind == "run":
         value = work(*args)
+    elif kind == "figure":
+        from .figure_jobs import draw
+
+        value = draw(*args)
     else:
         from .tuning import run_task
 
         value = run_task(kind, args)
     comp = {k: kernels.STATS[k] - before[k] for k in ("compile_s", "compile_cpu_s", "compiled")}
-    return value, {**comp, "cpu_s": time.process_time() - c0, "pid": os.getpid()}
+    return value, {**comp, "cpu_s": time.process_time() - c0, "pid": os.getpid(),
+                   "span": (start, time.time())}
+
+
+def _is_figure(key: Any) -> bool:
+    return isinstance(key, tuple) and len(key) == 2 and key[0] == "figure"
+
+
+def _label(key: Any) -> str:
+    if isinstance(key, RunSpec):
+        return f"run {key.name}" + (" dt/2" if key.label else "")
+    return " ".join(map(str, key))
 
 
 def run_many(specs: list[RunSpec], workers: int | None = None, progress: bool = True,
              tasks: list[tuple[Any, tuple[str, tuple]]] = (),
-             on_done: Callable[[Any, Any], None] | None = None,
+             on_done: Callable[[Any, Any], Any] | None = None,
              values: dict[Any, Any] | None = None,
-             compiled: dict[str, float] | None = None
+             compiled: dict[str, float] | None = None,
+             timeline: list[tuple[str, int, float, float]] | None = None
              ) -> dict[tuple[str, float], dict[str, Any]]:
     """Run ``specs`` in worker processes; results by ``(name, dt)``. With ``progress`` one
     line per finished run (its label, status, wall time and steps). A run that raises stops
     the study with its one-line error. ``tasks``: further jobs ``(key, (kind, args))`` of
     :func:`.tuning.run_task` in the same pool after the runs, their values into ``values`` by
     key. ``on_done(key, value)`` is called in this process as each job finishes (a spec is
-    the key of a run); ``compiled`` adds up the kernel compilation and the CPU time of the
-    jobs run by worker processes (not those run in this one)."""
+    the key of a run) and may return further jobs (figures: :func:`.figure_jobs.figure_jobs`,
+    keys ``("figure", file)``), run in the same pool; ``compiled`` adds up the kernel
+    compilation and the CPU time of the jobs run by worker processes (not those run in this
+    one); ``timeline`` gets each job's
+    ``(label, pid, start, end)`` (``time.time()`` in the process that ran it)."""
     t0 = time.perf_counter()
     done: dict[tuple[str, float], dict[str, Any]] = {}
 
@@ -151,7 +171,10 @@ def run_many(specs: list[RunSpec], workers: int | None = None, progress: bool = 
         if r.error is not None:
             return
         v, comp = r.value
-        if compiled is not None and comp.pop("pid") != os.getpid():  # a worker's
+        span, pid = comp.pop("span"), comp.pop("pid")
+        if timeline is not None:
+            timeline.append((_label(r.key), pid, *span))
+        if compiled is not None and pid != os.getpid():  # a worker's
             for k, x in comp.items():
                 compiled[k] = compiled.get(k, 0) + x
         if isinstance(r.key, RunSpec):
@@ -162,10 +185,11 @@ def run_many(specs: list[RunSpec], workers: int | None = None, progress: bool = 
                 print(f"[{time.perf_counter() - t0:6.1f} s] {name}: {v['status']} in "
                       f"{v['stats']['wall_s']:.1f} s ({v['stats'].get('steps', '?')} steps)",
                       file=sys.stderr, flush=True)
-        elif values is not None:
+        elif values is not None and not _is_figure(r.key):
             values[r.key] = v
         if on_done is not None:
-            on_done(r.key, v)
+            return on_done(r.key, v)
+        return None
 
     items = [(s, ("run", (s,))) for s in specs] + list(tasks)
     # every job queued at once: the workers never wait for this process (it draws figures
@@ -176,5 +200,7 @@ def run_many(specs: list[RunSpec], workers: int | None = None, progress: bool = 
             continue
         if isinstance(r.key, RunSpec):
             raise SimulationError(f"scenario {r.key.name} (dt = {r.key.dt:g} s): {r.error}")
+        if _is_figure(r.key):
+            raise SimulationError(f"figure {r.key[1]}: {r.error}")
         raise SimulationError(f"tuning job {' '.join(map(str, r.key))}: {r.error}")
     return done
