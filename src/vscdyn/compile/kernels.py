@@ -188,11 +188,46 @@ def load_only():
         _LOAD_ONLY = prev
 
 
+#: the kernels left to the background compiler (:func:`defer_uncached`), by function, with
+#: the calls that compile them: the models they belong to stay on the numpy path in this
+#: process and in the processes forked from it, for the whole job, whenever the background
+#: compiler finishes them
+DEFERRED: dict[str, tuple] = {}
+_DEFER = False
+
+
+def _key(fn) -> str:
+    return f"{fn.py_func.__module__}.{fn.__name__}"
+
+
+@contextlib.contextmanager
+def defer_uncached():
+    """Within the block, a model with a kernel that is neither in this process nor in numba's
+    cache stays on the numpy path and its kernels not cached are added to :data:`DEFERRED`
+    (to be compiled in the background, :mod:`.background`), instead of being compiled
+    now."""
+    global _DEFER
+    prev, _DEFER = _DEFER, True
+    try:
+        yield
+    finally:
+        _DEFER = prev
+
+
 def uncached(calls: list[tuple]) -> bool:
-    """Under :func:`load_only`: True when a function of ``calls`` (``(fn, *args)``) is neither
-    in this process nor in numba's cache (calling it would compile it). Always False
-    outside it."""
-    return _LOAD_ONLY and not all(len(c[0].signatures) or is_cached(c[0]) for c in calls)
+    """True when the model of ``calls`` (``(fn, *args)``, its kernels' first calls) stays on
+    the numpy path: one of its kernels is in :data:`DEFERRED`, or, under :func:`load_only`
+    or :func:`defer_uncached`, is neither in this process nor in numba's cache (calling it
+    would compile it; :func:`defer_uncached` then adds it to :data:`DEFERRED`). Otherwise
+    False."""
+    if DEFERRED and any(_key(c[0]) in DEFERRED for c in calls):
+        return True
+    if not (_LOAD_ONLY or _DEFER):
+        return False
+    todo = [c for c in calls if not (len(c[0].signatures) or is_cached(c[0]))]
+    if todo and _DEFER and not _LOAD_ONLY:
+        DEFERRED.update((_key(c[0]), c) for c in todo)
+    return bool(todo)
 
 
 def timed_first_call(fn, *args, block: bool = True) -> bool:

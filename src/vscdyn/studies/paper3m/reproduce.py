@@ -141,12 +141,56 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
     values: dict[Any, Any] = {}
     compiled: dict[str, float] = {}
     figs = _Figures(out, machines, dt, names, figures, full, len(tasks), values)
-    # this process draws while the workers compute (and runs the jobs itself with one
-    # worker): one BLAS thread, as in the workers
-    with _one_blas_thread():
-        done = run_many(specs, workers, progress, tasks=tasks, on_done=figs.add,
-                        values=values, compiled=compiled, timeline=timeline)
-    wall = time.perf_counter() - t0
+    # the kernels the cache holds loaded here once for the workers (forked from this process)
+    # and those it does not hold handed to background compilers: this job runs their models
+    # on the numpy path (the first run after an install; see _warm)
+    bg = _warm_up(machines, workers, len(specs) + len(tasks))
+    try:
+        # one BLAS thread, as in the workers (this process runs the jobs itself with one)
+        with _one_blas_thread():
+            done = run_many(specs, workers, progress, tasks=tasks, on_done=figs.add,
+                            values=values, compiled=compiled, timeline=timeline)
+        metrics = _finish(out, done, names, machines, dt, tf, check_dt, check_name, figures,
+                          damping, analysis, workers, progress, figs, values, full,
+                          _compile_entry(stats0, compiled, bg),
+                          time.perf_counter() - t0, timeline)
+    except BaseException:
+        if bg is not None:  # interrupted or failed: nothing of the job outlives it
+            bg.stop()
+        raise
+    if bg is not None:
+        bg.detach()
+    if progress:
+        print(summary(out, metrics, time.perf_counter() - t0), file=sys.stderr, flush=True)
+    return metrics
+
+
+def _warm_up(machines: str, workers: int | None, n_jobs: int) -> Any:
+    """:func:`._warm.warm` in this process when the jobs run here or in processes forked from
+    it (with deferral of the kernels not cached, unless switched off); its background
+    compilers, or None."""
+    from vscdyn.compile import background
+    from vscdyn.jobs import default_workers
+    from vscdyn.jobs._local import start_method
+
+    from . import _warm
+
+    inline = min(workers or default_workers(), n_jobs) <= 1
+    if not (inline or start_method() == "fork"):
+        return None  # the fork server warms up for its workers
+    try:
+        return _warm.warm(machines, defer=background.enabled())
+    except Exception:  # noqa: BLE001 - a warm-up only: the jobs do the work themselves
+        return None
+
+
+def _finish(out: str, done: dict, names: list[str], machines: str, dt: float, tf: float,
+            check_dt: bool, check_name: str, figures: bool, damping: bool, analysis: bool,
+            workers: int | None, progress: bool, figs: _Figures, values: dict, full: bool,
+            compile_entry: dict[str, Any], wall: float, timeline: list | None
+            ) -> dict[str, Any]:
+    """``metrics.json``, the figures not drawn yet, ``report.md``, the damping and
+    robustness studies' files, from the pool's results."""
     t_pool = time.time()
     results = {n: done[(n, dt)] for n in names}
     metrics: dict[str, Any] = {
@@ -167,7 +211,7 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
             "reductions_pct": "100 (no_upfc - scenario) / no_upfc; negative = worse",
         },
         "wall_s": wall,
-        "compile": _compile_entry(stats0, compiled),
+        "compile": compile_entry,
     }
     if check_dt:
         metrics["dt_check"] = dt_check(done[(check_name, dt / 2)], done[(check_name, dt)], dt)
@@ -195,8 +239,6 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
         atomic_write_text(rep, lambda f: f.write(text.rstrip() + "\n\n" + section))
     if timeline is not None:
         timeline.append(("after the pool", os.getpid(), t_pool, time.time()))
-    if progress:
-        print(summary(out, metrics, time.perf_counter() - t0), file=sys.stderr, flush=True)
     return metrics
 
 
@@ -209,15 +251,22 @@ def _one_blas_thread() -> contextlib.AbstractContextManager:
     return threadpool_limits(limits=1, user_api="blas")
 
 
-def _compile_entry(before: dict[str, float], workers: dict[str, float]) -> dict[str, Any]:
+def _compile_entry(before: dict[str, float], workers: dict[str, float], bg: Any = None
+                   ) -> dict[str, Any]:
     """The kernels this run compiled and the time it took (seconds in the compiler and CPU
     seconds, added up over this process and the workers; zero once the kernel cache holds
-    them), and the CPU time of the jobs the worker processes ran."""
+    them), the CPU time of the jobs the worker processes ran, and the kernels left to the
+    background compilers (their models ran on the numpy path in this job) with their
+    process ids."""
     keys = ("compile_s", "compile_cpu_s", "compiled")
     tot = {k: kernels.STATS[k] - before[k] + workers.get(k, 0) for k in keys}
     return {"kernels_compiled": int(tot["compiled"]), "compile_s": float(tot["compile_s"]),
             "compile_cpu_s": float(tot["compile_cpu_s"]),
-            "workers_job_cpu_s": float(workers.get("cpu_s", 0.0))}
+            "workers_job_cpu_s": float(workers.get("cpu_s", 0.0)),
+            "kernels_deferred": bg.n_kernels if bg is not None else 0,
+            "numpy_path_models": sorted({k.split(".")[0][len("vscdyn_vk_"):].rsplit("_", 1)[0]
+                                         for k in kernels.DEFERRED}),
+            "background_pids": bg.pids if bg is not None else []}
 
 
 def summary(out: str, m: dict[str, Any], wall: float) -> str:
@@ -234,6 +283,13 @@ def summary(out: str, m: dict[str, Any], wall: float) -> str:
     if comp.get("kernels_compiled"):
         lines.append(f"  compiled {comp['kernels_compiled']} kernel(s) in "
                      f"{comp['compile_cpu_s']:.1f} CPU-s (cached for later runs)")
+    if comp.get("kernels_deferred"):
+        pids = comp.get("background_pids") or []
+        lines.append(f"  {comp['kernels_deferred']} kernel(s) not in the cache: their models "
+                     f"({', '.join(comp.get('numpy_path_models') or [])}) ran on the numpy "
+                     f"path; compiling them for later runs in {len(pids)} low-priority "
+                     f"background process(es) (pid {', '.join(map(str, pids))}), which exit "
+                     "when done (VSCDYN_BACKGROUND_COMPILE=0: compile in the run instead)")
     goals = m["paper"]["first_negative_swing_reduction_pct"]
     for n, label in (("ef", "energy-function control"), ("ef_tef", "with damping control")):
         red = (m.get("damping", {}) if n == "ef_tef" else m).get("reductions_pct", {}).get(n)

@@ -1,0 +1,65 @@
+"""The warm-up of the paper job's workers (:mod:`._preload` runs it in the process their
+worker pool forks them from): the study's modules, matplotlib for the figures, and one
+scenario of each kernel structure built once (:func:`warm`), so that each worker forked from
+that process starts with the models traced, their generated kernels imported and the
+machine code numba's cache holds loaded, instead of doing it again in each worker (or
+importing matplotlib for its figures).
+
+Kernels the cache does not hold (a first run after an install) are either left to the
+workers (:func:`vscdyn.compile.kernels.load_only`: two of them then compile different ones
+at the same time), or, with ``defer``, handed to low-priority background compilers for later
+runs (:mod:`vscdyn.compile.background`) while the models they belong to run on the numpy
+path for the whole job (:func:`vscdyn.compile.kernels.defer_uncached`): numba's compilation
+of the UPFC's kernels costs more than the job's runs.
+
+Building a scenario is deterministic and the built systems are thrown away; a worker builds
+its own from the same data (the damping scenarios' case and power flow, kept per process, are
+the ones it would compute itself: they do not go through the kernels), so nothing it
+computes depends on this warm-up.
+"""
+
+from __future__ import annotations
+
+from vscdyn.compile import background, kernels
+
+from . import figure_jobs, tuning  # noqa: F401 - imported for the workers
+from .runs import build_any
+from .settings import default_machines
+
+#: scenarios that hold every kernel structure of the job between them (each model's options
+#: and instance count; the parameters are data): the damping scenarios' steady states are
+#: kept per process, so their builds also spare the workers those power flows
+WARM = ("ef_tef", "ef_pod", "pi_tef", "no_upfc")
+
+_DONE: set[str] = set()
+
+
+def warm(machines: str | None = None, defer: bool = False) -> background.Background | None:
+    """Build the scenarios of :data:`WARM` once in this process (again: nothing), loading the
+    cached kernels. Kernels not cached: with ``defer``, handed to background compilers (which
+    are returned; the caller detaches or stops them), their models on the numpy path;
+    without, none compiled, and nothing built at all on an empty kernel cache (told by the
+    network product's kernel, which every compiled run uses): there the workers trace and
+    compile in parallel what this process would trace alone."""
+    if not kernels.numba_available():
+        return None
+    machines = machines or default_machines()
+    if machines in _DONE:
+        return None
+    if not defer and not kernels.is_cached(kernels.network_kernel()):
+        return None
+    _DONE.add(machines)
+    before = set(kernels.DEFERRED)
+    with kernels.defer_uncached() if defer else kernels.load_only():
+        for name in WARM:
+            build_any(name, machines)
+    new = [c for k, c in kernels.DEFERRED.items() if k not in before]
+    return background.start(new, kernels.cache_dir()) if new else None
+
+
+def figures() -> None:
+    """matplotlib's pyplot on the Agg backend, imported for the figure jobs."""
+    from vscdyn.plot import style
+
+    style.batch()
+    style.pyplot()
