@@ -58,11 +58,11 @@ def wait_gone(pids: set[int], seconds: float) -> set[int]:
     return alive(pids)
 
 
-def start(tmp_path, n=8, secs=30.0, workers=2):
+def start(tmp_path, n=8, secs=30.0, workers=2, **env):
     out = tmp_path / "results.txt"
     proc = subprocess.Popen([sys.executable, SCRIPT, str(out), str(n), str(secs), str(workers)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env=child_env())
+                            env=child_env(**env))
     line = proc.stdout.readline()  # "ready" once the first job is done and flushed
     assert line.strip() == "ready", proc.stderr.read()
     time.sleep(0.3)  # the other workers are inside their long jobs
@@ -71,9 +71,12 @@ def start(tmp_path, n=8, secs=30.0, workers=2):
     return proc, out, helpers
 
 
-@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
-def test_signal_ends_run_cleanly(tmp_path, sig, code):
-    proc, out, helpers = start(tmp_path)
+@pytest.mark.parametrize("sig, code, method", [(signal.SIGINT, 130, ""),
+                                               (signal.SIGTERM, 143, ""),
+                                               (signal.SIGINT, 130, "forkserver")])
+def test_signal_ends_run_cleanly(tmp_path, sig, code, method):
+    """Workers forked from the run's process (the default on Linux) or from a fork server."""
+    proc, out, helpers = start(tmp_path, VSCDYN_START_METHOD=method)
     t0 = time.monotonic()
     proc.send_signal(sig)
     proc.wait(timeout=10)
@@ -121,3 +124,37 @@ def test_sweep_cli_ctrl_c_flushes_and_resumes(tmp_path):
                         str(out), "--workers", "1", "--quiet"], capture_output=True, text=True,
                        env=child_env(), timeout=300)
     assert r.returncode == 0 and f"{len(rows) - 1} resumed" in r.stdout
+
+
+def _cmdline(pid: int) -> str:
+    try:
+        with open(f"/proc/{pid}/cmdline", "rb") as fh:
+            return fh.read().replace(b"\0", b" ").decode(errors="replace")
+    except OSError:
+        return ""
+
+
+def test_paper_first_run_interrupted_leaves_no_compiler_behind(tmp_path):
+    """The first run after an install (an empty kernel cache) hands its kernels to background
+    compilers; Ctrl-C ends the job, its workers and those compilers."""
+    pytest.importorskip("numba")
+    proc = subprocess.Popen([sys.executable, "-m", "vscdyn.cli", "paper", "--out",
+                             str(tmp_path / "o"), "--workers", "2"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=child_env(VSCDYN_CACHE_DIR=str(tmp_path / "kernels")))
+    deadline = time.monotonic() + 90
+    seen: set[int] = set()
+    while time.monotonic() < deadline:
+        seen |= descendants(proc.pid)
+        comp = [p for p in seen if "vscdyn.compile.background" in _cmdline(p)]
+        if len(comp) >= 1 and len(seen) - len(comp) >= 2:  # compilers and workers running
+            break
+        assert proc.poll() is None, proc.stderr.read()
+        time.sleep(0.05)
+    else:
+        pytest.fail("no background compiler and workers seen")
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=20)
+    assert proc.returncode == 130 and "Traceback" not in err
+    left = wait_gone(seen | descendants(proc.pid), 3.0)
+    assert not left, f"processes survived the run: {[(p, _cmdline(p)) for p in left]}"

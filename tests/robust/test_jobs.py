@@ -68,3 +68,44 @@ def test_the_fork_server_preloads_only_this_packages_modules():
     assert _module_of(functools.partial(runs.job)) == ("vscdyn.studies.paper3m.runs",)
     assert _module_of(test_the_fork_server_preloads_only_this_packages_modules) == ()
     assert _module_of(len) == ()
+
+
+@pytest.mark.parametrize("kw", [{"backend": "inline"}, {"workers": 2}])
+def test_on_result_may_queue_follow_up_jobs(kw):
+    """Items returned by ``on_result`` run too (after those queued), their results appended."""
+    ticks = []
+
+    def more(r):
+        if isinstance(r.key, int) and r.key < 2:
+            return [(f"then{r.key}", r.value + 10)]
+        return None
+
+    res = run_jobs(js.square, [(0, 2), (1, 3)], on_result=more,
+                   progress=lambda done, total: ticks.append((done, total)), **kw)
+    assert [r.key for r in res[:2]] == [0, 1]
+    assert sorted((r.key, r.value) for r in res[2:]) == [("then0", 196), ("then1", 361)]
+    assert ticks[-1] == (4, 4)
+
+
+def test_workers_start_from_this_process_unless_it_runs_threads(monkeypatch):
+    import sys
+    import threading
+
+    from vscdyn.jobs._local import start_method
+
+    if not sys.platform.startswith("linux"):
+        pytest.skip("forked from this process on Linux only")
+    monkeypatch.delenv("VSCDYN_START_METHOD", raising=False)
+    assert start_method() == "fork"
+    stop = threading.Event()
+    t = threading.Thread(target=stop.wait)
+    t.start()
+    try:
+        assert start_method() == "forkserver"  # a thread could hold a lock across a fork
+        res = run_jobs(js.square, [(i, i) for i in range(3)], workers=2)
+        assert [r.value for r in res] == [0, 1, 4]
+    finally:
+        stop.set()
+        t.join()
+    monkeypatch.setenv("VSCDYN_START_METHOD", "spawn")
+    assert start_method() == "spawn"

@@ -1,0 +1,67 @@
+"""Deferred kernels (``kernels.defer_uncached``) and the background compilers
+(``vscdyn.compile.background``): a deferred model stays on the numpy path for the whole
+process; a compiler fills the cache and exits once detached, and exits at once, compiling
+nothing, when the process that started it goes without detaching it."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+pytest.importorskip("numba")
+
+from vscdyn.compile import background, kernels  # noqa: E402
+
+
+def _tiny(tmp_path, monkeypatch, tag: str):
+    monkeypatch.setenv("VSCDYN_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(kernels, "DEFERRED", {})
+    src = ('from numba import njit\n\n\n@njit(cache=True)\ndef f(x):\n'
+           f'    return 3.0 * x + {len(str(tmp_path))}.0\n')
+    return kernels.load(tag, f"t{abs(hash(str(tmp_path))) % 10**8}", src).f
+
+
+def test_a_deferred_kernel_stays_on_the_numpy_path_for_the_process(tmp_path, monkeypatch):
+    fn = _tiny(tmp_path, monkeypatch, "defer")
+    call = [(fn, 1.5)]
+    assert not kernels.uncached(call)  # by default: compiled when first called
+    with kernels.defer_uncached():
+        assert kernels.uncached(call)
+    assert list(kernels.DEFERRED) == [f"{fn.py_func.__module__}.f"]
+    # after the block too, even once the kernel is compiled and cached (by a background
+    # compiler): one path per model for the whole job
+    assert fn(1.5) == 4.5 + len(str(tmp_path)) and kernels.is_cached(fn)
+    assert kernels.uncached(call)
+
+
+def test_background_compiles_into_the_cache_and_exits_when_detached(tmp_path, monkeypatch):
+    fn = _tiny(tmp_path, monkeypatch, "bgdone")
+    assert not kernels.is_cached(fn)
+    bg = background.start([(fn, 1.5)], tmp_path, processes=2)
+    assert bg is not None and len(bg.pids) == 1 and bg.n_kernels == 1
+    bg.detach()
+    assert bg.procs[0].wait(timeout=120) == 0
+    assert kernels.is_cached(fn)  # numba's index beside the generated module
+    assert not list(tmp_path.glob("background-*"))  # the manifest is removed
+
+
+def test_background_exits_at_once_without_detach(tmp_path, monkeypatch):
+    fn = _tiny(tmp_path, monkeypatch, "bggone")
+    bg = background.start([(fn, 1.5)], tmp_path)
+    t0 = time.monotonic()
+    bg.procs[0].stdin.close()  # the starter is gone (closed, interrupted or killed)
+    assert bg.procs[0].wait(timeout=10) == 0
+    assert time.monotonic() - t0 < 5
+    assert not kernels.is_cached(fn)  # it stopped before compiling
+
+
+def test_stop_ends_them(tmp_path, monkeypatch):
+    fn = _tiny(tmp_path, monkeypatch, "bgstop")
+    bg = background.start([(fn, 1.5)], tmp_path)
+    bg.stop()
+    assert all(p.poll() is not None for p in bg.procs)
+
+
+def test_nothing_to_compile_starts_nothing(tmp_path):
+    assert background.start([], tmp_path) is None
