@@ -16,7 +16,9 @@ scenario (``ef``) spends its time. With ``--full`` the CPU time is this process'
 jobs' in the worker processes (``workers_job_cpu_s``; the workers' start-up and the fork
 server's imports and warm-up, ``studies/paper3m/_preload.py``, are not in it: ``--workers 1``
 gives the whole CPU time in one process),
-and the kernel compilation the run did (``compile``).
+and the kernel compilation the run did (``compile``; on an empty kernel cache, the kernels
+left to the background compilers, whose models ran on the numpy path). ``--timeline``: when
+each job ran and in which process (0: this one, the others: the workers).
 """
 
 from __future__ import annotations
@@ -45,6 +47,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", default=None, help="output folder (default: a temporary one)")
     ap.add_argument("--full", action="store_true", help="the whole default job of "
                     "`vscdyn paper` (dt check, damping study, figures)")
+    ap.add_argument("--timeline", action="store_true", help="with --full: each job's start "
+                    "and end (s from the start of the last run) and the process that ran it")
     args = ap.parse_args(argv)
 
     from vscdyn.studies.paper3m import run_paper
@@ -63,8 +67,10 @@ def main(argv: list[str] | None = None) -> int:
         c0 = cpu_time() if k else 0.0  # the first run's CPU time includes the imports
         t0 = time.perf_counter()
         full = args.full
+        tl: list = []
         m = run_paper(out, progress=False, machines=machines, dt=args.dt, check_dt=full,
-                      damping=full, figures=full, workers=args.workers)
+                      damping=full, figures=full, workers=args.workers, timeline=tl)
+        t_start = time.time() - (time.perf_counter() - t0)
         comp = m.get("compile", {})
         runs.append({"wall_s": time.perf_counter() - t0,
                      "cpu_s": cpu_time() - c0 + comp.get("workers_job_cpu_s", 0.0),
@@ -83,6 +89,10 @@ def main(argv: list[str] | None = None) -> int:
                          for n, s in m["scenarios"].items()},
         "out": out,
     }
+    if args.timeline:
+        pids = sorted({p for _, p, _, _ in tl})
+        report["timeline"] = [f"{pids.index(p)} {a - t_start:6.2f} {b - t_start:6.2f} {lab}"
+                              for lab, p, a, b in sorted(tl, key=lambda x: x[2])]
     if args.profile:
         prof = cProfile.Profile()
         prof.enable()

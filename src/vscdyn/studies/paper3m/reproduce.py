@@ -9,9 +9,13 @@ Then ``metrics.json``, the figures (``fig5.png`` ... ``fig9.png`` and the UPFC's
 by re-running one scenario at half the step (``dt_check`` in ``metrics.json``).
 
 The damping study's scenarios and every computation of its tuning (eigen sweeps, short fault
-runs, mode residues) are jobs of the same worker pool, queued at once; this process draws each
-group of figures as soon as the runs it shows are in (:class:`_Figures`), while the workers go
-on. ``metrics.json`` records the kernel compilation the run caused (``compile``).
+runs, mode residues) are jobs of the same worker pool, queued at once; each group of figures
+is queued as jobs of the pool, one per file, as soon as the runs it shows are in
+(:class:`_Figures`, :mod:`.figure_jobs`). Before the pool, this process loads the cached
+kernels once for the workers it forks (:mod:`._warm`); on a first run after an install the
+kernels the cache does not hold go to background compilers for later runs, and their models
+run on the numpy path in this job. ``metrics.json`` records the kernel compilation the run
+caused and the kernels it deferred (``compile``).
 """
 
 from __future__ import annotations
@@ -123,7 +127,7 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
     # the half-step run first (the longest), then the paper's scenarios, those of another
     # UPFC kernel variant than ``ef`` early (on an empty kernel cache the two workers then
     # compile different kernels at the same time), the plain network last; then the damping
-    # scenarios and the tuning: the paper's figures are drawn while those run
+    # scenarios and the tuning: the paper's figures are queued behind those
     early = {"pi": 0, "ef_base": 1}
     specs = [RunSpec(n, machines, dt, tf, out) for n in
              sorted(names, key=lambda n: (n == "no_upfc", early.get(n, 2)))]
