@@ -172,3 +172,82 @@ def test_variant_records():
     bad = VARIANT_TEXT.replace('variants = "fancy"', "variants = []")
     with pytest.raises(CaseError, match=r"key 'variants' must be a variant name or a non-empty"):
         parse_toml(bad, "v.toml")
+
+
+# ------------------------------------------------------------------- [[event]] tables
+def test_events_round_trip_and_simulate_the_same(tmp_path):
+    """An ANDES case's events (a line trip) written as [[event]] tables read back equal, and
+    the converted case simulates as the original to round-off (the same events applied)."""
+    import numpy as np
+
+    from vscdyn.sim import simulate
+    from vscdyn.sim.events import Fault
+
+    src = load_case(DATA / "andes" / "kundur" / "kundur_full.json")
+    assert src.options["events"]  # the file's Toggle: a line trip at 2 s
+    path = tmp_path / "k.toml"
+    write_toml(src, path)
+    assert "[[event]]" in path.read_text()
+    back = load_case(path)
+    assert back.options["events"] == src.options["events"]
+    ev = [Fault("8", 1.0, 1.1)]
+    ra = simulate(src, 2.5, ev + src.options["events"], dt=1 / 120)
+    rb = simulate(back, 2.5, ev + back.options["events"], dt=1 / 120)
+    assert ra.stats["events"] == rb.stats["events"]
+    assert any("tripped" in line for line in rb.stats["events"])
+    for name in ("gen.1.delta", "bus.8.v"):
+        assert np.max(np.abs(ra[name] - rb[name])) < 1e-12
+
+
+def test_every_event_type_round_trips():
+    from vscdyn.sim.events import (
+        Fault,
+        GeneratorTrip,
+        LineTrip,
+        LoadStep,
+        LoadTrip,
+        SetpointStep,
+    )
+
+    case = load_case("wscc9")
+    events = [Fault("7", 1.0, 1.05, r=0.01, x=0.02), Fault("5", 2.0), LineTrip("7-8", 1.5, 2.5),
+              GeneratorTrip("3", 3.0), SetpointStep("exc.1.vref", 1.0, delta=0.05),
+              SetpointStep("gov.2.pref", 2.0, value=0.9), LoadTrip("5", 4.0),
+              LoadStep("6", 4.5, dp_mw=10.0, dq_mvar=-2.5)]
+    case.options = {"events": events}
+    text = dumps_toml(case)
+    back = parse_toml(text, "e.toml")
+    assert back.options["events"] == events
+    assert "x = 0.02" in text and "t_off" not in text.split("bus = \"5\"")[1].split("[[")[0]
+
+
+@pytest.mark.parametrize("table, message", [
+    ('type = "Explosion"\nbus = "7"', "'type' must be one of Fault, LineTrip"),
+    ('bus = "7"\nt_on = 1.0', "'type' must be one of"),
+    ('type = "Fault"\nbus = "7"\nt_on = 1.0\nduration = 0.1', "unknown key 'duration'"),
+    ('type = "Fault"\nbus = "7"', "the key 't_on' is required"),
+    ('type = "Fault"\nbus = "7"\nt_on = "one"', "key 't_on' must be a finite number"),
+    ('type = "Fault"\nbus = "7"\nt_on = nan', "key 't_on' must be a finite number"),
+    ('type = "LineTrip"\nbranch = [1]\nt = 1.0', "key 'branch' must be a name"),
+])
+def test_bad_event_tables_name_the_table_and_line(table, message):
+    text = '[case]\nname = "x"\n\n[[bus]]\nname = "1"\n\n[[event]]\n' + table + "\n"
+    with pytest.raises(CaseError, match=message) as err:
+        parse_toml(text, "bad.toml")
+    assert "[[event]] #1" in str(err.value) and "bad.toml" in str(err.value)
+    assert ":7" in str(err.value) or "line 7" in str(err.value) or err.value.line >= 7
+
+
+def test_events_as_an_options_key_are_refused():
+    with pytest.raises(CaseError, match=r"\[\[event\]\] tables"):
+        parse_toml('[case]\nname = "x"\n[options]\nevents = [1]\n', "o.toml")
+
+
+def test_cli_convert_keeps_the_events(tmp_path, capsys):
+    from vscdyn.cli import main
+
+    out = tmp_path / "k.toml"
+    assert main(["convert", str(DATA / "andes" / "kundur" / "kundur_full.json"),
+                 "-o", str(out)]) == 0
+    assert load_case(out).options["events"] == load_case(
+        DATA / "andes" / "kundur" / "kundur_full.json").options["events"]

@@ -30,6 +30,12 @@ Layout (units as in :mod:`vscdyn.case.data`; keys are the data classes' field na
     [[device]]                     # free-form tables (converters), kept as dicts
     type = "UPFC"
 
+    [[event]]                      # the events the case holds (vscdyn.case.toml_events)
+    type = "Fault"
+    bus = "7"
+    t_on = 1.0
+    t_off = 1.083
+
 **Variants.** ``[options] variants`` names the variants of a case; the first is the default.
 A ``[[dynamic]]`` record with a ``variants`` key (a list of those names, or one name) belongs
 to those variants only; a record without it belongs to all. Reading selects the records of one
@@ -54,6 +60,7 @@ from typing import Any
 
 from ..errors import CaseError
 from .data import BUS_TYPES, Branch, Bus, Case, DynRecord, Generator, Load, Shunt
+from .toml_events import read_events, write_events
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -67,7 +74,7 @@ _REQUIRED = {"bus": ("name",), "load": ("name", "bus"), "shunt": ("name", "bus")
              "dynamic": ("model", "target")}
 _NAME_KEYS = {"name", "bus", "from_bus", "to_bus", "target"}
 _CASE_KEYS = ("name", "base_mva", "freq_hz", "description")
-_TOP = ("case", "options", *_TABLES, "dynamic", "device")
+_TOP = ("case", "options", *_TABLES, "dynamic", "device", "event")
 _BARE = re.compile(r"^[A-Za-z0-9_-]+$")
 
 
@@ -217,6 +224,9 @@ def parse_toml(text: str, source: str = "<toml>", variant: str | None = None) ->
     if not isinstance(opts, dict):
         raise CaseError("'options' must be a table [options]", source)
     case.options = dict(opts)
+    if "events" in opts:
+        raise ctx.err("options", None, "events are written as [[event]] tables (type = "
+                      "\"Fault\", bus = ..., t_on = ...), not as an options key", "events")
     known = opts.get("variants", [])
     if not isinstance(known, list):
         raise ctx.err("options", None, "key 'variants' must be a list of names", "variants")
@@ -239,6 +249,10 @@ def parse_toml(text: str, source: str = "<toml>", variant: str | None = None) ->
         if not isinstance(raw, dict):
             raise ctx.err("device", k, "must be a table")
         case.devices.append(dict(raw))
+    events = read_events(_array(ctx, data, "event"),
+                         lambda k, msg, key: ctx.err("event", k, msg, key))
+    if events:
+        case.options["events"] = events
     return case
 
 
@@ -300,9 +314,10 @@ def dumps_toml(case: Case, header: str = "") -> str:
     out = [f"# {line}".rstrip() for line in header.splitlines()] + ["[case]"]
     for key in _CASE_KEYS:
         out.append(f"{key} = {_value(getattr(case, key), 'case.' + key)}")
-    if case.options:
+    opts = {k: v for k, v in case.options.items() if k != "events"}
+    if opts:
         out += ["", "[options]"]
-        out += [f"{_key(k)} = {_value(v, 'options.' + k)}" for k, v in case.options.items()]
+        out += [f"{_key(k)} = {_value(v, 'options.' + k)}" for k, v in opts.items()]
     for table, cls in _TABLES.items():
         items = getattr(case, table + ("es" if table in ("bus", "branch") else "s"))
         keep = set(_REQUIRED[table]) | ({"kind"} if table == "bus" else set())
@@ -319,6 +334,7 @@ def dumps_toml(case: Case, header: str = "") -> str:
     for k, dev in enumerate(case.devices):
         out += ["", "[[device]]"]
         out += [f"{_key(str(a))} = {_value(v, f'device #{k + 1}: {a}')}" for a, v in dev.items()]
+    out += write_events(list(case.options.get("events", [])), _value)
     return "\n".join(out) + "\n"
 
 
