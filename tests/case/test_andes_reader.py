@@ -144,6 +144,14 @@ def test_governor_on_its_own_base():
     (lambda d: d["Toggler"][0].update(dev="Line_99"),
      r"sheet 'Toggler', row 1: dev = 'Line_99' names no Line"),
     (lambda d: d.update(Bus={"idx": 1}), r"key 'Bus': expected a list of records"),
+    # a boolean is not read as 1 or 0 (only the status u and the ...flag switches may be)
+    (lambda d: d["GENROU"][0].update(M=True),
+     r"sheet 'GENROU', row 1: parameter M = True is a boolean, not a number"),
+    (lambda d: d["Line"][0].update(x=False),
+     r"sheet 'Line', row 1: parameter x = False is a boolean"),
+    # an empty (NaN) inertia is named as the file names it, not as vscdyn's H
+    (lambda d: d["GENROU"][1].update(M=float("nan")),
+     r"sheet 'GENROU', row 2: parameter M \(the inertia 2H, in s on Sn\) is empty or NaN"),
 ])
 def test_malformed_json(tmp_path, edit, pattern):
     with pytest.raises(CaseError, match=pattern):
@@ -258,3 +266,14 @@ def test_coi_groups_become_devices(monkeypatch):
             want.setdefault(str(m["coi"]), []).append(str(m["gen"]))
     got = {d["name"]: d["gens"] for d in c.devices if d["model"] == "COI"}
     assert got == want and len(got) == 2
+
+
+def test_boolean_status_is_accepted(tmp_path):
+    """``u = true`` (a JSON boolean) is the status 1, as ANDES reads it: the case is the same."""
+    def edit(d):
+        for rec in d["Line"]:
+            rec["u"] = bool(rec.get("u", 1))
+
+    a = read_andes(_kjson(tmp_path, edit))
+    b = read_andes(KJSON)
+    assert [vars(x) for x in a.branches] == [vars(x) for x in b.branches]

@@ -90,11 +90,16 @@ class ParamMapError(ValueError):
 
 
 def number(name: str, v: Any) -> float | None:
-    """A parameter value as a float (``None`` when empty); strings holding numbers accepted."""
+    """A parameter value as a float (``None`` when empty); strings holding numbers accepted.
+    A boolean (an xlsx TRUE/FALSE cell, a JSON true/false) is accepted only for the status
+    ``u`` and the switches named ``...flag``: for any other parameter it is refused rather
+    than read as 1 or 0."""
     if v is None:
         return None
     if isinstance(v, bool):
-        return float(v)
+        if name == "u" or name.lower().endswith("flag"):
+            return float(v)
+        raise ParamMapError(f"parameter {name} = {v!r} is a boolean, not a number")
     if isinstance(v, (int, float)):
         return float(v)
     try:
@@ -154,6 +159,9 @@ def map_params(model: str, family: str, known: set[str], values: dict[str, Any],
             continue
         out[target] = number(a, raw)
     if family == "machine":
+        if "M" in values and values["M"] is None and "H" in known and "H" not in out:
+            raise ParamMapError("parameter M (the inertia 2H, in s on Sn) is empty or NaN; "
+                                "give the machine's inertia")
         if values.get("Sn") is not None and "mbase" in known:
             out["mbase"] = number("Sn", values["Sn"])
         xq2, xd2 = number("xq2", values.get("xq2")), out.get("xd2")
