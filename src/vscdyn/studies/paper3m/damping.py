@@ -11,7 +11,7 @@ from typing import Any
 
 from vscdyn.sim.results import atomic_write_text
 
-from .damping_figures import trace_figures, tuning_figure
+from .damping_figures import TUNING_FIGURES, trace_figures, tuning_figure
 from .damping_report import append_report
 from .damping_scenarios import DAMPING_SCENARIOS
 from .metrics import clean, reductions
@@ -25,9 +25,6 @@ from .tuning import (
     tune_tef,
     tune_tefsh,
 )
-
-#: the damping study's figures of the tuning sweeps: (entry of the metrics, file)
-TUNING_FIGURES = (("tuning", "fig_tuning.png"), ("tuning_shunt", "fig_tuning_shunt.png"))
 
 
 def draw_tuning_figures(out: str, entries: dict[str, Any]) -> None:

@@ -57,6 +57,8 @@ def tuning_figure(tun: dict[str, Any], path: str) -> str:
     return path
 
 
+#: the damping study's figures of the tuning sweeps: (entry of the metrics, file)
+TUNING_FIGURES = (("tuning", "fig_tuning.png"), ("tuning_shunt", "fig_tuning_shunt.png"))
 #: the damping study's trace figures
 TRACE_FIGURES = ("fig_damping_p.png", "fig_damping_energy.png")
 

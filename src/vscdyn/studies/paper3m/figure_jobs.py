@@ -10,8 +10,7 @@ from __future__ import annotations
 import os
 from typing import Any
 
-from .damping import TUNING_FIGURES
-from .damping_figures import TRACE_FIGURES, trace_figure, tuning_figure
+from .damping_figures import TRACE_FIGURES, TUNING_FIGURES, trace_figure, tuning_figure
 from .figures import draw_figure, figure_runs
 
 #: the groups of figures: the paper's (from the five scenarios), the damping study's traces,
