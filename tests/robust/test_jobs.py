@@ -96,7 +96,8 @@ def test_workers_start_from_this_process_unless_it_runs_threads(monkeypatch):
     if not sys.platform.startswith("linux"):
         pytest.skip("forked from this process on Linux only")
     monkeypatch.delenv("VSCDYN_START_METHOD", raising=False)
-    assert start_method() == "fork"
+    # (a thread left running by an earlier test, a tqdm monitor for one, counts too)
+    assert start_method() == ("fork" if threading.active_count() == 1 else "forkserver")
     stop = threading.Event()
     t = threading.Thread(target=stop.wait)
     t.start()
