@@ -148,10 +148,11 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
     # the kernels the cache holds loaded here once for the workers (forked from this process)
     # and those it does not hold handed to background compilers: this job runs their models
     # on the numpy path (the first run after an install; see _warm)
-    bg = _warm_up(machines, workers, len(specs) + len(tasks))
+    bg = None
     try:
         # one BLAS thread, as in the workers (this process runs the jobs itself with one)
         with _one_blas_thread():
+            bg = _warm_up(machines, workers, len(specs) + len(tasks))
             done = run_many(specs, workers, progress, tasks=tasks, on_done=figs.add,
                             values=values, compiled=compiled, timeline=timeline)
         metrics = _finish(out, done, names, machines, dt, tf, check_dt, check_name, figures,
