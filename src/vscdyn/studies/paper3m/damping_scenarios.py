@@ -36,7 +36,7 @@ from vscdyn.sim.build import Built
 from vscdyn.sim.simulate import steady_state
 
 from .case import UPFC_BUS, UPFC_NAME, UPFC_NODE
-from .scenarios import build_scenario, scenario_case
+from .scenarios import scenario_case
 
 UPFC_FAR = "6"  # L4's far end
 #: the branch the POD measures: L6 at bus 9 (towards bus 8), with its series impedance
@@ -132,9 +132,8 @@ def scenario_steady_state(base: str, machines: str) -> tuple[Case, Any]:
 def build_case_with(base: str, machines: str, controller: str | None,
                     params: dict[str, float], shunt: dict[str, float] | None = None) -> Built:
     """Build UPFC scenario ``base`` with a damping ``controller`` (None: without) and, with
-    ``shunt`` (TEFSH parameters), the shunt channel beside it."""
-    if controller is None and shunt is None:
-        return build_scenario(base, machines)
+    ``shunt`` (TEFSH parameters), the shunt channel beside it (neither: the scenario as
+    :func:`.scenarios.build_scenario` builds it, from the steady state solved once)."""
     case, pf = scenario_steady_state(base, machines)
     if controller is not None:
         case.dynamics.append(damping_record(controller, params))

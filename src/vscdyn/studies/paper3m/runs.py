@@ -24,7 +24,7 @@ from vscdyn.sim.build import Built
 from vscdyn.sim.results import atomic_write_text
 
 from .case import UPFC_LINE, UPFC_NAME
-from .damping_scenarios import DAMPING_SCENARIOS, build_damping_scenario
+from .damping_scenarios import DAMPING_SCENARIOS, build_case_with, build_damping_scenario
 from .metrics import (
     em_modes,
     energy_metrics,
@@ -32,7 +32,7 @@ from .metrics import (
     scenario_series,
     upfc_summary,
 )
-from .scenarios import build_scenario, fault
+from .scenarios import fault
 from .settings import DT, T_OFF, TF, sim_options
 
 UPFC_SERIES = ("i_dsh", "i_qsh", "i_ds", "i_qs", "vdc", "v_inj", "w", "dw", "w_err")
@@ -46,10 +46,12 @@ PRELOAD = ("vscdyn.studies.paper3m._preload",)
 
 def build_any(name: str, machines: str) -> Built:
     """The built system of a scenario of :data:`.scenarios.SCENARIOS` or of the damping
-    scenarios."""
+    scenarios; the steady state of each solved once per process (the same numbers as
+    :func:`.scenarios.build_scenario` solving it each time: the half-step check, the damping
+    scenarios and the tuning's runs share those of ``ef``, ``pi`` and ``no_upfc``)."""
     if name in DAMPING_SCENARIOS:
         return build_damping_scenario(name, machines)
-    return build_scenario(name, machines)
+    return build_case_with(name, machines, None, {})
 
 
 def run_scenario(name: str, machines: str, dt: float = DT, tf: float = TF,
