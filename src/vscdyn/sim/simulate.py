@@ -9,6 +9,8 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from ..case.data import Case
+from ..compile import stepper as stepkernel
+from ..compile.stepper import make as make_stepper
 from ..errors import CaseError, SimulationError
 from ..models.converters import device_class
 from ..models.families import family_of
@@ -197,11 +199,18 @@ def _run(built, sysm, net, events, tf, ctl, integrator, tol, sync_limit_deg, pro
     # the spread of the rotor angles with the fixed ones' extremes taken once (no delta: -inf)
     fa_max = float(fixed_angles.max()) if len(fixed_angles) else -np.inf
     fa_min = float(fixed_angles.min()) if len(fixed_angles) else np.inf
+    # the compiled step (compile/stepper.py) when it applies; py_owns: the Python integrator
+    # holds the Newton/LU state and the predictor (else the stepper does)
+    stp = make_stepper(sysm, integ, ctl.adaptive) if sysm.evaluator is not None else None
+    py_owns = True
     wall = time.perf_counter()
     k_step = 0
     try:
         while t < tf - 1e-12:
             while stops and stops[0] <= t + 1e-12:
+                if not py_owns:  # the Python integrator is reset below: give it the state
+                    stp.push(integ)
+                    py_owns = True
                 te = stops.pop(0)
                 for ev in acts[te]:
                     log.append(f"t={te:.4f}s: " + ev.apply(te, net))
@@ -216,6 +225,8 @@ def _run(built, sysm, net, events, tf, ctl, integrator, tol, sync_limit_deg, pro
                 ctl.after_event()
                 if acted or any(ev.changes_parameters for ev in acts[te]):
                     segments.append((len(ts), _snapshot(sysm)))  # parameters change here
+                if stp is not None:  # the network and parameters may have changed
+                    stp.rebuild()
                 ts.append(t)
                 zs.append(z)
             t_next = min(t + ctl.h, tf)
@@ -230,30 +241,54 @@ def _run(built, sysm, net, events, tf, ctl, integrator, tol, sync_limit_deg, pro
                 t = t_next
                 continue
             h_try = t_next - t
-            z_new, h_done = _attempt(integ, sysm, t, z, h_try, ctl)
-            if ctl.adaptive and h_done == h_try and integ.error is not None:
-                en = ctl.error_norm(integ.error, z_new)
-                if en > 1.0 and h_try > 1e-6:
-                    integ.counters.rejected += 1
-                    ctl.h = h_try * max(0.2, 0.9 * en ** (-1.0 / 3.0))
-                    integ.reset()
-                    continue
-                ctl.update(en)
-            z = z_new
-            if sysm.clip_limits(z):
-                integ.forget_derivative()
-            t = t_next
-            k_step += 1
-            if not np.isfinite(z).all():
-                raise SimulationError(f"the solution became non-finite at t = {t:.6g} s")
+            code = -1
+            if stp is not None:  # the compiled step (freeze, stages, pin test, clip, finite)
+                if py_owns:
+                    py_owns = not stp.pull(integ)
+                    if py_owns:  # an LU the stepper cannot take over: the Python path
+                        stp = None
+                if stp is not None:
+                    code, z_new = stp.step(z, t, h_try)
+                    if code == stepkernel.NONFINITE:
+                        t = t_next
+                        raise SimulationError(f"the solution became non-finite at t = {t:.6g} s")
+                    if code != stepkernel.OK:  # given back, state unchanged: the Python way
+                        stp.push(integ)
+                        py_owns = True
+            if code == stepkernel.OK:
+                z = z_new
+                t = t_next
+                k_step += 1
+            else:
+                z_new, h_done = _attempt(integ, sysm, t, z, h_try, ctl)
+                if ctl.adaptive and h_done == h_try and integ.error is not None:
+                    en = ctl.error_norm(integ.error, z_new)
+                    if en > 1.0 and h_try > 1e-6:
+                        integ.counters.rejected += 1
+                        ctl.h = h_try * max(0.2, 0.9 * en ** (-1.0 / 3.0))
+                        integ.reset()
+                        continue
+                    ctl.update(en)
+                z = z_new
+                if sysm.clip_limits(z):
+                    integ.forget_derivative()
+                t = t_next
+                k_step += 1
+                if not np.isfinite(z).all():
+                    raise SimulationError(f"the solution became non-finite at t = {t:.6g} s")
             acted = sysm.discrete_update(z, t) if discrete else []
             if acted:  # a device switched mode: like an event (contract rule 11)
                 ts.append(t)
                 zs.append(z)
                 log += [f"t={t:.4f}s: {line}" for line in acted]
                 z = solve_algebraic(sysm, z, t)
+                if not py_owns:
+                    stp.push(integ)
+                    py_owns = True
                 integ.reset()
                 ctl.after_event()
+                if stp is not None:
+                    stp.rebuild()
                 segments.append((len(ts), _snapshot(sysm)))
                 ts.append(t)
                 zs.append(z)
@@ -282,11 +317,15 @@ def _run(built, sysm, net, events, tf, ctl, integrator, tol, sync_limit_deg, pro
             if progress is not None:
                 progress(t)
     except SimulationError as exc:
+        if stp is not None:
+            stp.flush(integ.counters)
         status, message = "failed", str(exc)
         res = Results(np.array(ts), zs.array(), sysm, status, message, segments=segments)
         _ = res.names  # outputs are computed now, with this run's parameters
         exc.results = res  # type: ignore[attr-defined]
         raise
+    if stp is not None:
+        stp.flush(integ.counters)
     stats = integ.counters.as_dict()
     stats["wall_s"] = time.perf_counter() - wall
     stats["events"] = log

@@ -1,0 +1,244 @@
+"""The compiled TR-BDF2 step's Python side: when it applies, the arguments it is called with,
+and the integrator state it shares with the Python path.
+
+:class:`CompiledStepper` serves ``sim.simulate._run``: one call of
+:func:`.stepkernel.trbdf2_step` per step does ``System.freeze_limits`` (its case with no
+non-windup state near a limit), the two TR-BDF2 stages with the modified Newton iteration of
+``Newton.solve`` (the same tolerance, rate estimate, LU age and refresh rules), the dense LU of
+``M - d h J`` from the compiled Jacobian kernels, ``System.pin_crossings``' test,
+``System.clip_limits`` and the finiteness check. Anything else (a state near its limit, a
+crossing, a Newton failure, a singular matrix) gives the step back: the stepper's state is as
+before the call, it is handed to the Python integrator (:meth:`push`: the LU factors, their
+key and age, the rate estimate, the predictor and the stage derivative) and the step is done
+the Python way; :meth:`pull` takes the state back. The work counters are added to the
+integrator's at the end (:meth:`flush`).
+
+It applies to the ``trbdf2`` integrator with fixed steps, every block compiled, a system small
+enough for the dense LU (``DENSE_LU_MAX``), numba available; ``VSCDYN_STEPPER=python`` keeps
+the Python path (the reference).
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+
+import numpy as np
+
+from . import kernels
+
+#: status codes of :func:`.stepkernel.trbdf2_step` (OK: the step is taken; NONFINITE: taken,
+#: and not finite; the others give the step back to the Python path)
+OK, NEAR_LIMIT, CROSSED, NEWTON_FAILED, SINGULAR, NONFINITE = 0, 1, 2, 3, 4, 5
+
+
+def enabled() -> bool:
+    """False when ``VSCDYN_STEPPER=python`` (the Python step everywhere)."""
+    return os.environ.get("VSCDYN_STEPPER", "").strip().lower() != "python"
+
+
+class StepLU:
+    """The stepper's LU factors for the Python integrator (``solve`` as ``DenseLU``'s)."""
+
+    def __init__(self, a: np.ndarray, piv: np.ndarray):
+        from .stepkernel import lu_solve
+
+        self.a, self.piv, self._solve = a, piv, lu_solve
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        b = np.ascontiguousarray(b, dtype=float)
+        x = np.empty_like(b)
+        self._solve(self.a, self.piv, b, x)
+        return x
+
+
+def make(sysm, integ, adaptive: bool):
+    """A :class:`CompiledStepper` for this run, or None when it does not apply."""
+    from ..sim.integrator import DENSE_LU_MAX, TRBDF2
+
+    if adaptive or type(integ) is not TRBDF2 or not enabled() or sysm.nz > DENSE_LU_MAX:
+        return None
+    ev = getattr(sysm, "evaluator", None)
+    if ev is None or not kernels.numba_available():
+        return None
+    if ev._lazy is not None or ev._unchecked:  # restored and checked (may drop a kernel)
+        ev.residual(np.zeros(sysm.nz), 0.0)
+    if ev.fallback or not ev.kernels:
+        return None
+    try:
+        return CompiledStepper(sysm, integ)
+    except _NotApplicable:
+        return None
+
+
+class _NotApplicable(Exception):
+    pass
+
+
+def _addresses(disp, sig) -> tuple[int, int]:
+    """The cfunc-wrapper and numba addresses of ``disp``'s compiled overload for ``sig``."""
+    cres = disp.overloads.get(sig.args)
+    if cres is None:
+        raise _NotApplicable
+    lib = cres.library
+    jit = lib.get_pointer_to_function(cres.fndesc.llvm_func_name)
+    try:
+        c = lib.get_pointer_to_function(cres.fndesc.llvm_cfunc_wrapper_name)
+    except Exception:  # (not used while the numba address is set)
+        c = jit
+    if not jit:
+        raise _NotApplicable
+    return c or jit, jit
+
+
+class CompiledStepper:
+    """See the module docstring; made by :func:`make`."""
+
+    def __init__(self, sysm, integ):
+        from ..sim.integrator import D_TRBDF2, GAMMA
+        from . import stepkernel as sk
+
+        self.sk = sk
+        self.sys = sysm
+        self.ev = sysm.evaluator
+        n = sysm.nz
+        nt = integ.newton
+        c1 = 1.0 / (GAMMA * (2.0 - GAMMA))  # as TRBDF2.step
+        c0 = (1.0 - GAMMA) ** 2 * c1
+        self.co = np.array([GAMMA, D_TRBDF2, c1, c0])
+        self.ints = np.array([nt.max_iter, nt.max_age, nt.slow_iter], dtype=np.int64)
+        self.tol = float(nt.tol)
+        self.fs = np.array([0.0, 1.0])
+        self.ist = np.zeros(5, dtype=np.int64)  # age, lu_valid, slot, has_f, has_zdot
+        self.cnt = np.zeros(5, dtype=np.int64)  # steps, nfev, njev, nlu, newton_iters
+        self.LU = np.zeros((2, n, n))
+        self.piv = np.zeros((2, n), dtype=np.int64)
+        self.fnext = np.zeros(n)
+        self.zdot = np.zeros(n)
+        addrs = []
+        for k in self.ev.kernels.values():
+            addrs.append(_addresses(k._res, sk.RES_SIG) + _addresses(k._jac, sk.JAC_SIG))
+        self.addrs = np.array(addrs, dtype=np.int64).reshape(-1, 4)
+        self._fn = None
+        self.rebuild()
+
+    def rebuild(self) -> None:
+        """The argument arrays from the system's current parameters, network and limits
+        (after an event, a discrete action, a network change)."""
+        sysm, ev = self.sys, self.ev
+        if sysm.J_net is not ev._net_csr:
+            ev._net_update()
+        pat = ev.pattern()
+        meta, Ps, gs, ps, frs = [], [], [], [], []
+        offs = [0, 0, 0, 0]
+        for q, (j, k) in enumerate(ev.kernels.items()):
+            b = sysm.blocks[j]
+            P = np.ascontiguousarray(k.params(), dtype=float)
+            pos = np.ascontiguousarray(ev._block_pos[q], dtype=np.int64)
+            fr = (np.zeros((k.n_nw, b.model.n), dtype=np.bool_) if k.n_nw
+                  else np.zeros((0, b.model.n), dtype=np.bool_))
+            g = np.ascontiguousarray(b.gidx, dtype=np.int64)
+            meta.append([offs[0], *P.shape, offs[1], *g.shape, offs[2], *pos.shape,
+                         1 if k.n_nw else 0, offs[3], *fr.shape])
+            for a, i in ((P, 0), (g, 1), (pos, 2), (fr, 3)):
+                offs[i] += a.size
+            Ps.append(P.ravel())
+            gs.append(g.ravel())
+            ps.append(pos.ravel())
+            frs.append(fr.ravel())
+        indptr, indices, ndata = ev._net_arrays
+        self.args_sys = (self.addrs, np.array(meta, dtype=np.int64).reshape(-1, 13),
+                         np.concatenate(Ps), np.concatenate(gs), np.concatenate(frs),
+                         np.concatenate(ps), indptr.astype(np.int64),
+                         indices.astype(np.int64), np.ascontiguousarray(ndata, dtype=float),
+                         np.ascontiguousarray(ev._net_data, dtype=float),
+                         np.ascontiguousarray(pat.flat, dtype=np.int64),
+                         np.ascontiguousarray(sysm.M, dtype=float))
+        nw = sysm._nw_all()
+        if nw is None:
+            e = np.zeros(0)
+            self.args_nw = (np.zeros(0, dtype=np.int64), e, e, e, e, e, e)
+        else:
+            _b, g, lo, hi, (nlo, nhi, blo, bhi) = nw
+            self.args_nw = (np.ascontiguousarray(g, dtype=np.int64), nlo, nhi, blo, bhi, lo, hi)
+
+    def step(self, z: np.ndarray, t: float, h: float):
+        """``(status, z1)``: status 0 and the accepted point, else the status (the step is
+        to be done by the Python path; the state is as before)."""
+        out = np.empty(z.size)
+        args = (z, t, h, self.args_sys, self.args_nw, self.co, self.fs, self.ist, self.cnt,
+                self.LU, self.piv, self.fnext, self.zdot, self.ints, self.tol, out)
+        fn = self._fn
+        if fn is None:
+            with warnings.catch_warnings():
+                warnings.filterwarnings("ignore", message=".*[Ff]irst-class function")
+                st = self.sk.trbdf2_step(*args)
+            self._resolve(args)
+        else:
+            st = fn(*args)
+        return st, out
+
+    def _resolve(self, args) -> None:
+        """The driver's compiled entry point for these argument types (no dispatcher type
+        resolution per step; see ``CompiledEvaluator._resolve``)."""
+        from numba import typeof
+
+        disp = self.sk.trbdf2_step
+        cres = disp.overloads.get(tuple(typeof(a) for a in args))
+        self._fn = cres.entry_point if cres is not None else disp
+
+    # ------------------------------------------------------ state sharing
+    def push(self, integ) -> None:
+        """The stepper's state into the Python integrator (before a step done the Python
+        way, an event, a reset)."""
+        nt = integ.newton
+        slot = int(self.ist[2])
+        valid = bool(self.ist[1])
+        nt.lu = StepLU(self.LU[slot].copy(), self.piv[slot].copy()) if valid else None
+        if valid:
+            nt.key = float(self.fs[0])
+        nt.age = int(self.ist[0])
+        nt.eta = float(self.fs[1])
+        integ._f_next = self.fnext.copy() if self.ist[3] else None
+        integ._zdot = self.zdot.copy() if self.ist[4] else None
+
+    def pull(self, integ) -> bool:
+        """The Python integrator's state into the stepper; False if its LU is of a kind the
+        stepper cannot use (then the Python path goes on)."""
+        from ..sim.integrator import DenseLU
+
+        nt = integ.newton
+        lu = nt.lu
+        slot = int(self.ist[2])
+        if lu is None or nt.key is None:
+            self.ist[1] = 0
+        elif isinstance(lu, StepLU):
+            self.LU[slot] = lu.a
+            self.piv[slot] = lu.piv
+            self.ist[1] = 1
+        elif isinstance(lu, DenseLU):  # LAPACK getrf's factors: the same format
+            self.LU[slot] = lu._lu
+            self.piv[slot] = lu._piv
+            self.ist[1] = 1
+        else:
+            return False
+        self.fs[0] = nt.key if nt.key is not None else 0.0
+        self.fs[1] = nt.eta
+        self.ist[0] = nt.age
+        self.ist[3] = integ._f_next is not None
+        if integ._f_next is not None:
+            self.fnext[:] = integ._f_next
+        self.ist[4] = integ._zdot is not None
+        if integ._zdot is not None:
+            self.zdot[:] = integ._zdot
+        return True
+
+    def flush(self, counters) -> None:
+        """Add the stepper's work counters to the integrator's (and zero them)."""
+        c = self.cnt
+        counters.steps += int(c[0])
+        counters.nfev += int(c[1])
+        counters.njev += int(c[2])
+        counters.nlu += int(c[3])
+        counters.newton_iters += int(c[4])
+        c[:] = 0
