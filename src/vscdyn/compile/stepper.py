@@ -65,10 +65,17 @@ def make(sysm, integ, adaptive: bool):
         ev.residual(np.zeros(sysm.nz), 0.0)
     if ev.fallback or not ev.kernels:
         return None
+    global LAST_CODES
     try:
-        return CompiledStepper(sysm, integ)
+        stp = CompiledStepper(sysm, integ)
     except _NotApplicable:
         return None
+    LAST_CODES = stp.codes
+    return stp
+
+
+#: the status counts (:attr:`CompiledStepper.codes`) of the latest run that used the stepper
+LAST_CODES: list[int] | None = None
 
 
 class _NotApplicable(Exception):
@@ -120,6 +127,8 @@ class CompiledStepper:
             addrs.append(_addresses(k._res, sk.RES_SIG) + _addresses(k._jac, sk.JAC_SIG))
         self.addrs = np.array(addrs, dtype=np.int64).reshape(-1, 4)
         self._fn = None
+        #: how many steps ended with each status (0: taken; the others: given back)
+        self.codes = [0] * 6
         self.rebuild()
 
     def rebuild(self) -> None:
@@ -176,6 +185,7 @@ class CompiledStepper:
             self._resolve(args)
         else:
             st = fn(*args)
+        self.codes[st] += 1
         return st, out
 
     def _resolve(self, args) -> None:
