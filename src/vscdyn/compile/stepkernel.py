@@ -13,7 +13,7 @@ The step (the equations in ``sim/integrator.py``'s module docstring, Bank et al.
 
 each stage solved by the modified Newton iteration of ``Newton.solve`` (Hairer & Wanner IV.8:
 ``eta = theta / (1 - theta)``, the LU of ``M - d h J`` kept while it contracts), the LU dense
-with partial pivoting (the row-interchange format of LAPACK's ``getrf``).
+by LAPACK's ``getrf`` (as ``DenseLU``).
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ from llvmlite import ir
 from numba import njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
+from numba.np.linalg import _LAPACK, ensure_lapack
 
 from .stepper import CROSSED, NEAR_LIMIT, NEWTON_FAILED, NONFINITE, OK, SINGULAR
 
@@ -33,6 +34,9 @@ _bm = types.boolean[:, ::1]
 #: the kernels' signatures (``compile/codegen.py``)
 RES_SIG = types.none(_f64v, types.float64, _f64m, _i64m, _f64v, types.int64, _bm)
 JAC_SIG = types.none(_f64v, types.float64, _f64m, _i64m, _f64v, _i64m, types.int64, _bm)
+ensure_lapack()
+_getrf = _LAPACK().numba_xxgetrf(types.float64)  # (numba's binding of scipy's LAPACK)
+_KIND = ord("d")
 _RES_T = types.FunctionType(RES_SIG)
 _JAC_T = types.FunctionType(JAC_SIG)
 
@@ -77,64 +81,46 @@ def _residual(z, t, addrs, meta, Pf, gf, ff, indptr, indices, ndata, F):
 
 
 @njit(cache=True)
-def lu_factor(A, piv):
-    """In place LU with partial pivoting (``getf2``'s order); 0, or ``k + 1`` if pivot ``k``
-    is exactly zero."""
-    n = A.shape[0]
-    for k in range(n):
-        p = k
-        amax = abs(A[k, k])
-        for i in range(k + 1, n):
-            a = abs(A[i, k])
-            if a > amax:
-                amax = a
-                p = i
-        piv[k] = p
-        if A[p, k] == 0.0:
-            return k + 1
-        if p != k:
-            for j in range(n):
-                tmp = A[k, j]
-                A[k, j] = A[p, j]
-                A[p, j] = tmp
-        inv = 1.0 / A[k, k]
-        for i in range(k + 1, n):
-            A[i, k] *= inv
-        for i in range(k + 1, n):
-            a = A[i, k]
-            if a != 0.0:
-                for j in range(k + 1, n):
-                    A[i, j] -= a * A[k, j]
-    return 0
+def lu_factor(At, ipiv):
+    """LAPACK's ``dgetrf`` in place on ``At``, a C array holding the matrix transposed (that
+    is, the matrix in column-major order, as LAPACK reads it): the same routine and library
+    as ``DenseLU`` (scipy's LAPACK, which numba calls), so the same factors to the bit;
+    ``ipiv`` 1-based. Returns LAPACK's ``info`` (``> 0``: exactly singular)."""
+    n = At.shape[0]
+    return _getrf(_KIND, n, n, At.ctypes, n, ipiv.ctypes)
 
 
-@njit(cache=True)
-def lu_solve(A, piv, b, x):
-    """``x = A^-1 b`` from :func:`lu_factor`'s factors (``x`` may be ``b``)."""
-    n = A.shape[0]
-    if x is not b:
-        for i in range(n):
-            x[i] = b[i]
+@njit(cache=True, fastmath={"contract"})
+def lu_solve(At, ipiv, b, x):
+    """``x = A^-1 b`` from :func:`lu_factor`'s factors (``dgetrs``: the row interchanges,
+    then the unit lower and the upper triangular solves column by column, as the reference
+    BLAS ``dtrsv``; multiply-adds may be fused, as OpenBLAS's kernels fuse them)."""
+    n = At.shape[0]
+    for i in range(n):
+        x[i] = b[i]
     for k in range(n):
-        p = piv[k]
+        p = ipiv[k] - 1
         if p != k:
             tmp = x[k]
             x[k] = x[p]
             x[p] = tmp
-    for i in range(n):
-        acc = x[i]
-        for j in range(i):
-            acc -= A[i, j] * x[j]
-        x[i] = acc
-    for i in range(n - 1, -1, -1):
-        acc = x[i]
-        for j in range(i + 1, n):
-            acc -= A[i, j] * x[j]
-        x[i] = acc / A[i, i]
+    for j in range(n):
+        xj = x[j]
+        if xj != 0.0:
+            col = At[j]
+            for i in range(j + 1, n):
+                x[i] -= xj * col[i]
+    for j in range(n - 1, -1, -1):
+        if x[j] != 0.0:
+            col = At[j]
+            xj = x[j] / col[j]
+            x[j] = xj
+            for i in range(j):
+                x[i] -= xj * col[i]
 
 
 @njit(cache=True)
-def _factor(z, t, dh, addrs, meta, Pf, gf, ff, pf, ndata_pat, flat, M, LU, piv, slot):
+def _factor(z, t, dh, addrs, meta, Pf, gf, ff, pf, ndata_pat, keys, M, LU, piv, slot):
     """``M - dh J`` into ``LU[slot]`` and factored; the Jacobian's values on the pattern (the
     network's then each kernel's, as ``CompiledEvaluator.jacobian_values``)."""
     n = M.size
@@ -147,12 +133,12 @@ def _factor(z, t, dh, addrs, meta, Pf, gf, ff, pf, ndata_pat, flat, M, LU, piv, 
         fr = ff[m[10]:m[10] + m[11] * m[12]].reshape((m[11], m[12]))
         fn = _jac_fn(addrs[q, 2], addrs[q, 3])
         fn(z, t, P, g, data, pos, m[9], fr)
-    A = LU[slot]
-    A[:, :] = 0.0
-    Af = A.reshape(n * n)
+    A = LU[slot]  # M - dh J transposed (column-major), as DenseLU hands it to LAPACK
     mdh = -dh
+    A[:, :] = 0.0 * mdh  # (-0.0: the zeros of J scaled by -dh, as in Newton._factor)
+    Af = A.reshape(n * n)
     for k in range(data.size):
-        Af[flat[k]] = data[k] * mdh
+        Af[keys[k]] = data[k] * mdh
     for i in range(n):
         A[i, i] += M[i]
     return lu_factor(A, piv[slot])
@@ -163,14 +149,14 @@ def _newton(stage, z0, zref, expl, t, dh, sys, st, fs, ist, cnt, LU, piv, ints, 
     """``Newton.solve`` for stage 1 (``M (y - zref) - dh (F(y) + expl)``) or stage 2
     (``M (y - zref) - dh F(y)``); returns (status, z). ``fs = [key, eta]``, ``ist = [age,
     lu_valid, slot, ...]``; ``ints = [max_iter, max_age, slow_iter]``."""
-    addrs, meta, Pf, gf, ff, pf, indptr, indices, ndata, ndata_pat, flat, M = sys
+    addrs, meta, Pf, gf, ff, pf, indptr, indices, ndata, ndata_pat, keys, M = sys
     n = z0.size
     max_iter, max_age, slow_iter = ints[0], ints[1], ints[2]
     fresh = False
     if ist[1] == 0 or abs(fs[0] - dh) > 1e-12 * abs(dh) or ist[0] >= max_age:
         slot = 1 - st[0] if ist[2] == st[0] else ist[2]  # keep the step's first factors
         cnt[2] += 1
-        if _factor(z0, t, dh, addrs, meta, Pf, gf, ff, pf, ndata_pat, flat, M, LU, piv, slot):
+        if _factor(z0, t, dh, addrs, meta, Pf, gf, ff, pf, ndata_pat, keys, M, LU, piv, slot):
             return SINGULAR, z0
         cnt[3] += 1
         ist[2] = slot
@@ -232,7 +218,7 @@ def _newton(stage, z0, zref, expl, t, dh, sys, st, fs, ist, cnt, LU, piv, ints, 
             break
         slot = 1 - st[0] if ist[2] == st[0] else ist[2]
         cnt[2] += 1
-        if _factor(z0, t, dh, addrs, meta, Pf, gf, ff, pf, ndata_pat, flat, M, LU, piv, slot):
+        if _factor(z0, t, dh, addrs, meta, Pf, gf, ff, pf, ndata_pat, keys, M, LU, piv, slot):
             return SINGULAR, z0
         cnt[3] += 1
         ist[2] = slot
@@ -255,7 +241,7 @@ def trbdf2_step(z, t, h, sys, nw, co, fs, ist, cnt, LU, piv, fnext, zdot, ints, 
     ``fs = [key, eta]``; ``ist = [age, lu_valid, slot, has_f, has_zdot]``; ``cnt = [steps,
     nfev, njev, nlu, newton_iters]``; ``LU``/``piv`` two slots of factors (the factors the
     step starts with are kept, so that a step given back to Python starts from them)."""
-    addrs, meta, Pf, gf, ff, pf, indptr, indices, ndata, ndata_pat, flat, M = sys
+    addrs, meta, Pf, gf, ff, pf, indptr, indices, ndata, ndata_pat, keys, M = sys
     g, near_lo, near_hi, beyond_lo, beyond_hi, lo, hi = nw
     # freeze_limits' fast case: no non-windup state near its limit
     for j in range(g.size):

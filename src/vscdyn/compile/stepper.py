@@ -38,7 +38,8 @@ def enabled() -> bool:
 
 
 class StepLU:
-    """The stepper's LU factors for the Python integrator (``solve`` as ``DenseLU``'s)."""
+    """The stepper's LU factors for the Python integrator (``solve`` as ``DenseLU``'s):
+    ``a`` LAPACK's factors transposed (a C array), ``piv`` its 1-based interchanges."""
 
     def __init__(self, a: np.ndarray, piv: np.ndarray):
         from .stepkernel import lu_solve
@@ -119,7 +120,9 @@ class CompiledStepper:
         self.ist = np.zeros(5, dtype=np.int64)  # age, lu_valid, slot, has_f, has_zdot
         self.cnt = np.zeros(5, dtype=np.int64)  # steps, nfev, njev, nlu, newton_iters
         self.LU = np.zeros((2, n, n))
-        self.piv = np.zeros((2, n), dtype=np.int64)
+        from numba.np.linalg import F_INT_nptype
+
+        self.piv = np.ones((2, n), dtype=F_INT_nptype)  # LAPACK's 1-based row interchanges
         self.fnext = np.zeros(n)
         self.zdot = np.zeros(n)
         addrs = []
@@ -161,7 +164,7 @@ class CompiledStepper:
                          np.concatenate(ps), indptr.astype(np.int64),
                          indices.astype(np.int64), np.ascontiguousarray(ndata, dtype=float),
                          np.ascontiguousarray(ev._net_data, dtype=float),
-                         np.ascontiguousarray(pat.flat, dtype=np.int64),
+                         np.ascontiguousarray(pat.keys, dtype=np.int64),
                          np.ascontiguousarray(sysm.M, dtype=float))
         nw = sysm._nw_all()
         if nw is None:
@@ -226,9 +229,9 @@ class CompiledStepper:
             self.LU[slot] = lu.a
             self.piv[slot] = lu.piv
             self.ist[1] = 1
-        elif isinstance(lu, DenseLU):  # LAPACK getrf's factors: the same format
-            self.LU[slot] = lu._lu
-            self.piv[slot] = lu._piv
+        elif isinstance(lu, DenseLU):  # LAPACK getrf's factors (scipy's pivots 0-based)
+            self.LU[slot] = lu._lu.T
+            self.piv[slot] = lu._piv + 1
             self.ist[1] = 1
         else:
             return False
