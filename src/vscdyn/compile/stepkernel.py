@@ -22,7 +22,9 @@ import numpy as np
 from llvmlite import ir
 from numba import njit, types
 from numba.core import cgutils
+from numba.core.imputils import impl_ret_borrowed
 from numba.extending import intrinsic
+from numba.np.arrayobj import make_array, populate_array
 from numba.np.linalg import _LAPACK, ensure_lapack
 
 from .stepper import CROSSED, NEAR_LIMIT, NEWTON_FAILED, NONFINITE, OK, SINGULAR
@@ -63,9 +65,33 @@ def _jac_fn(typingctx, c_addr, jit_addr):
     return _JAC_T(types.int64, types.int64), _fn_codegen(_JAC_T)
 
 
-@njit(cache=True)
-def _residual(z, t, addrs, meta, Pf, gf, ff, indptr, indices, ndata, F):
+@intrinsic
+def _view2d(typingctx, flat, off, rows, cols):
+    """``flat[off:off + rows * cols]`` as a C array of shape ``(rows, cols)`` sharing
+    ``flat``'s memory (numpy's ``reshape`` without its error paths, which cost most of this
+    module's compile time)."""
+    rettype = types.Array(flat.dtype, 2, "C")
+
+    def codegen(context, builder, sig, args):
+        fl, o, r, c = args
+        src = make_array(sig.args[0])(context, builder, fl)
+        dst = make_array(rettype)(context, builder)
+        isz = context.get_abi_sizeof(context.get_data_type(flat.dtype))
+        itemsize = context.get_constant(types.intp, isz)
+        populate_array(dst, data=builder.gep(src.data, [o]),
+                       shape=cgutils.pack_array(builder, [r, c]),
+                       strides=cgutils.pack_array(builder, [builder.mul(c, itemsize), itemsize]),
+                       itemsize=itemsize, meminfo=src.meminfo, parent=src.parent)
+        return impl_ret_borrowed(context, builder, rettype, dst._getvalue())
+
+    return rettype(flat, types.intp, types.intp, types.intp), codegen
+
+
+@njit(cache=True, error_model="numpy")
+def _residual(z, t, sys, F):
     """``F(z, t)``: the network product (scipy's summation order) then each kernel."""
+    addrs, meta, Pf, gf, ff = sys[0], sys[1], sys[2], sys[3], sys[4]
+    indptr, indices, ndata = sys[6], sys[7], sys[8]
     for r in range(indptr.size - 1):
         acc = 0.0
         for k in range(indptr[r], indptr[r + 1]):
@@ -73,14 +99,14 @@ def _residual(z, t, addrs, meta, Pf, gf, ff, indptr, indices, ndata, F):
         F[r] = acc
     for q in range(addrs.shape[0]):
         m = meta[q]
-        P = Pf[m[0]:m[0] + m[1] * m[2]].reshape((m[1], m[2]))
-        g = gf[m[3]:m[3] + m[4] * m[5]].reshape((m[4], m[5]))
-        fr = ff[m[10]:m[10] + m[11] * m[12]].reshape((m[11], m[12]))
+        P = _view2d(Pf, m[0], m[1], m[2])
+        g = _view2d(gf, m[3], m[4], m[5])
+        fr = _view2d(ff, m[10], m[11], m[12])
         fn = _res_fn(addrs[q, 0], addrs[q, 1])
         fn(z, t, P, g, F, m[9], fr)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def lu_factor(At, ipiv):
     """LAPACK's ``dgetrf`` in place on ``At``, a C array holding the matrix transposed (that
     is, the matrix in column-major order, as LAPACK reads it): the same routine and library
@@ -90,7 +116,7 @@ def lu_factor(At, ipiv):
     return _getrf(_KIND, n, n, At.ctypes, n, ipiv.ctypes)
 
 
-@njit(cache=True, fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def lu_solve(At, ipiv, b, x):
     """``x = A^-1 b`` from :func:`lu_factor`'s factors (``dgetrs``: the row interchanges,
     then the unit lower and the upper triangular solves column by column, as the reference
@@ -119,54 +145,97 @@ def lu_solve(At, ipiv, b, x):
                 x[i] -= xj * col[i]
 
 
-@njit(cache=True)
-def _factor(z, t, dh, addrs, meta, Pf, gf, ff, pf, ndata_pat, keys, M, LU, piv, slot):
+@njit(cache=True, error_model="numpy")
+def _factor(z, t, dh, sys, LU, piv, slot):
     """``M - dh J`` into ``LU[slot]`` and factored; the Jacobian's values on the pattern (the
     network's then each kernel's, as ``CompiledEvaluator.jacobian_values``)."""
+    addrs, meta, Pf, gf, ff, pf = sys[0], sys[1], sys[2], sys[3], sys[4], sys[5]
+    ndata_pat, keys, M = sys[9], sys[10], sys[11]
     n = M.size
     data = ndata_pat.copy()
     for q in range(addrs.shape[0]):
         m = meta[q]
-        P = Pf[m[0]:m[0] + m[1] * m[2]].reshape((m[1], m[2]))
-        g = gf[m[3]:m[3] + m[4] * m[5]].reshape((m[4], m[5]))
-        pos = pf[m[6]:m[6] + m[7] * m[8]].reshape((m[7], m[8]))
-        fr = ff[m[10]:m[10] + m[11] * m[12]].reshape((m[11], m[12]))
+        P = _view2d(Pf, m[0], m[1], m[2])
+        g = _view2d(gf, m[3], m[4], m[5])
+        pos = _view2d(pf, m[6], m[7], m[8])
+        fr = _view2d(ff, m[10], m[11], m[12])
         fn = _jac_fn(addrs[q, 2], addrs[q, 3])
         fn(z, t, P, g, data, pos, m[9], fr)
     A = LU[slot]  # M - dh J transposed (column-major), as DenseLU hands it to LAPACK
     mdh = -dh
-    A[:, :] = 0.0 * mdh  # (-0.0: the zeros of J scaled by -dh, as in Newton._factor)
-    Af = A.reshape(n * n)
+    mz = 0.0 * mdh  # (-0.0: the zeros of J scaled by -dh, as in Newton._factor)
+    for i in range(n):
+        for j in range(n):
+            A[i, j] = mz
     for k in range(data.size):
-        Af[keys[k]] = data[k] * mdh
+        c = keys[k] // n  # (the pattern's key: column * n + row)
+        A[c, keys[k] - c * n] = data[k] * mdh
     for i in range(n):
         A[i, i] += M[i]
     return lu_factor(A, piv[slot])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
+def _refactor(z0, t, dh, sys, st, fs, ist, cnt, LU, piv):
+    """``Newton._factor``: a fresh LU at ``z0`` (into the slot the step did not start with, so
+    that those factors survive a step given back); False if singular."""
+    slot = 1 - st[0] if ist[2] == st[0] else ist[2]
+    cnt[2] += 1
+    if _factor(z0, t, dh, sys, LU, piv, slot):
+        return False
+    cnt[3] += 1
+    ist[2] = slot
+    ist[1] = 1
+    fs[0] = dh
+    ist[0] = 0
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def _stage_residual(stage, z, zref, expl, t, dh, sys, F):
+    """Stage 1: ``M (z - zref) - dh (F(z) + expl)``; stage 2: ``M (z - zref) - dh F(z)`` (the
+    operations of ``TRBDF2.step``'s ``r1`` / ``r2``, in their order); False if not finite."""
+    _residual(z, t, sys, F)
+    M = sys[11]
+    mdh = -dh
+    finite = True
+    for i in range(z.size):
+        f = F[i]
+        if stage == 1:
+            f += expl[i]
+        f *= mdh
+        f += (z[i] - zref[i]) * M[i]
+        F[i] = f
+        if not f - f == 0.0:  # inf or NaN
+            finite = False
+    return finite
+
+
+@njit(cache=True, error_model="numpy")
+def _chord(z, dz):
+    """``z -= dz``; returns ``max |dz|`` (a NaN propagates, as numpy's maximum)."""
+    nd = 0.0
+    for i in range(z.size):
+        z[i] -= dz[i]
+        a = abs(dz[i])
+        if a > nd or a != a:
+            nd = a
+    return nd
+
+
+@njit(cache=True, error_model="numpy")
 def _newton(stage, z0, zref, expl, t, dh, sys, st, fs, ist, cnt, LU, piv, ints, tol):
-    """``Newton.solve`` for stage 1 (``M (y - zref) - dh (F(y) + expl)``) or stage 2
-    (``M (y - zref) - dh F(y)``); returns (status, z). ``fs = [key, eta]``, ``ist = [age,
-    lu_valid, slot, ...]``; ``ints = [max_iter, max_age, slow_iter]``."""
-    addrs, meta, Pf, gf, ff, pf, indptr, indices, ndata, ndata_pat, keys, M = sys
-    n = z0.size
+    """``Newton.solve`` for one stage (:func:`_stage_residual`); returns (status, z).
+    ``fs = [key, eta]``, ``ist = [age, lu_valid, slot, ...]``, ``ints = [max_iter, max_age,
+    slow_iter, 1, 2]`` (the stage numbers from an array: one compiled function for both)."""
     max_iter, max_age, slow_iter = ints[0], ints[1], ints[2]
     fresh = False
     if ist[1] == 0 or abs(fs[0] - dh) > 1e-12 * abs(dh) or ist[0] >= max_age:
-        slot = 1 - st[0] if ist[2] == st[0] else ist[2]  # keep the step's first factors
-        cnt[2] += 1
-        if _factor(z0, t, dh, addrs, meta, Pf, gf, ff, pf, ndata_pat, keys, M, LU, piv, slot):
+        if not _refactor(z0, t, dh, sys, st, fs, ist, cnt, LU, piv):
             return SINGULAR, z0
-        cnt[3] += 1
-        ist[2] = slot
-        ist[1] = 1
-        fs[0] = dh
-        ist[0] = 0
         fresh = True
-    mdh = -dh
-    F = np.empty(n)
-    dz = np.empty(n)
+    F = np.empty(z0.size)
+    dz = np.empty(z0.size)
     for _att in range(2):
         z = z0.copy()
         prev = 0.0
@@ -175,28 +244,13 @@ def _newton(stage, z0, zref, expl, t, dh, sys, st, fs, ist, cnt, LU, piv, ints, 
         eta = max(fs[1], 1e-4) ** 0.8
         it = 0
         for it in range(max_iter):  # noqa: B007 - read after the loop, as Newton.solve's
-            _residual(z, t, addrs, meta, Pf, gf, ff, indptr, indices, ndata, F)
+            finite = _stage_residual(stage, z, zref, expl, t, dh, sys, F)
             cnt[1] += 1
             cnt[4] += 1
-            finite = True
-            for i in range(n):
-                f = F[i]
-                if stage == 1:
-                    f += expl[i]
-                f *= mdh
-                f += (z[i] - zref[i]) * M[i]
-                F[i] = f
-                if not np.isfinite(f):
-                    finite = False
             if not finite:
                 break
             lu_solve(LU[ist[2]], piv[ist[2]], F, dz)
-            nd = 0.0
-            for i in range(n):
-                z[i] -= dz[i]
-                a = abs(dz[i])
-                if a > nd or a != a:  # (a NaN propagates, as numpy's maximum)
-                    nd = a
+            nd = _chord(z, dz)
             if has_prev:
                 theta = nd / prev if prev > 0 else 0.0
                 if theta > 0.9:
@@ -216,39 +270,91 @@ def _newton(stage, z0, zref, expl, t, dh, sys, st, fs, ist, cnt, LU, piv, ints, 
         fs[1] = 1.0
         if fresh:
             break
-        slot = 1 - st[0] if ist[2] == st[0] else ist[2]
-        cnt[2] += 1
-        if _factor(z0, t, dh, addrs, meta, Pf, gf, ff, pf, ndata_pat, keys, M, LU, piv, slot):
+        if not _refactor(z0, t, dh, sys, st, fs, ist, cnt, LU, piv):
             return SINGULAR, z0
-        cnt[3] += 1
-        ist[2] = slot
-        ist[1] = 1
-        fs[0] = dh
-        ist[0] = 0
         fresh = True
     return NEWTON_FAILED, z0
 
 
-@njit(cache=True)
-def trbdf2_step(z, t, h, sys, nw, co, fs, ist, cnt, LU, piv, fnext, zdot, ints, tol, out):
-    """One TR-BDF2 step from ``(t, z)`` of length ``h`` into ``out``; returns a status (OK:
-    ``out`` holds the accepted, clipped point and the state is advanced; any other: the state
-    is as before the call, ``out`` undefined).
-
-    ``sys``: the system's arrays (see :func:`_newton`); ``nw = (g, near_lo, near_hi,
-    beyond_lo, beyond_hi, lo, hi)``: the non-windup states and the thresholds of
-    ``System.freeze_limits`` / ``pin_crossings``; ``co = [gamma, d, c1, c0]`` (``dh = d h``);
-    ``fs = [key, eta]``; ``ist = [age, lu_valid, slot, has_f, has_zdot]``; ``cnt = [steps,
-    nfev, njev, nlu, newton_iters]``; ``LU``/``piv`` two slots of factors (the factors the
-    step starts with are kept, so that a step given back to Python starts from them)."""
-    addrs, meta, Pf, gf, ff, pf, indptr, indices, ndata, ndata_pat, keys, M = sys
-    g, near_lo, near_hi, beyond_lo, beyond_hi, lo, hi = nw
-    # freeze_limits' fast case: no non-windup state near its limit
+@njit(cache=True, error_model="numpy")
+def _near(z, nw):
+    """``System.freeze_limits``' test: a non-windup state at or near a limit."""
+    g, near_lo, near_hi = nw[0], nw[1], nw[2]
     for j in range(g.size):
         x = z[g[j]]
         if x >= near_hi[j] or x <= near_lo[j]:
-            return NEAR_LIMIT
+            return True
+    return False
+
+
+@njit(cache=True, error_model="numpy")
+def _crossed(z, nw):
+    """``System.pin_crossings``' test: a free state beyond its limit."""
+    g, beyond_lo, beyond_hi = nw[0], nw[3], nw[4]
+    for j in range(g.size):
+        x = z[g[j]]
+        if x > beyond_hi[j] or x < beyond_lo[j]:
+            return True
+    return False
+
+
+@njit(cache=True, error_model="numpy")
+def _accept(z, z1, base, h, dh, M, nw, ist, fnext, zdot, out, aux, sync):
+    """The stage derivative and the predictor kept (``TRBDF2.step``), ``System.clip_limits``
+    on ``out`` and the finiteness test; ``aux`` = the largest and smallest of ``out[sync]``
+    (the rotor angles)."""
+    for i in range(z.size):
+        fnext[i] = (z1[i] - base[i]) * M[i] / dh
+        zdot[i] = (z1[i] - z[i]) / h
+        out[i] = z1[i]
+    ist[3] = 1
+    ist[4] = 1
+    g, lo, hi = nw[0], nw[5], nw[6]
+    for j in range(g.size):  # clip, then the derivative is re-evaluated
+        k = g[j]
+        x = out[k]
+        c = min(max(x, lo[j]), hi[j])
+        if c != x and x == x:  # (a NaN stays, and is reported)
+            out[k] = c
+            ist[3] = 0
+    for i in range(out.size):
+        if not out[i] - out[i] == 0.0:  # inf or NaN
+            return False
+    if sync.size:
+        a = out[sync[0]]
+        b = a
+        for k in sync:
+            a = max(a, out[k])
+            b = min(b, out[k])
+        aux[0] = a
+        aux[1] = b
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def _put(a, b):
+    for i in range(a.size):
+        a[i] = b[i]
+
+
+@njit(cache=True, error_model="numpy")
+def trbdf2_step(z, t, h, sys, nw, co, fs, ist, cnt, LU, piv, fnext, zdot, ints, tol, out,
+                aux, sync):
+    """One TR-BDF2 step from ``(t, z)`` of length ``h`` into ``out``; returns a status (OK:
+    ``out`` holds the accepted, clipped point and the state is advanced; NONFINITE: the same,
+    not finite; any other: the state is as before the call, ``out`` undefined).
+
+    ``sys``: the system's arrays (see ``CompiledStepper.rebuild``); ``nw = (g, near_lo,
+    near_hi, beyond_lo, beyond_hi, lo, hi)``: the non-windup states and the thresholds of
+    ``System.freeze_limits`` / ``pin_crossings``; ``co = [gamma, d, c1, c0]`` (``dh = d h``);
+    ``fs = [key, eta]``; ``ist = [age, lu_valid, slot, has_f, has_zdot]``; ``cnt = [steps,
+    nfev, njev, nlu, newton_iters]``; ``LU``/``piv`` two slots of factors (the factors the
+    step starts with are kept, so that a step given back to Python starts from them);
+    ``aux``: the extremes of ``out[sync]``."""
+    if _near(z, nw):
+        return NEAR_LIMIT
     n = z.size
+    M = sys[11]
     fs0 = fs.copy()
     ist0 = ist.copy()
     cnt0 = cnt.copy()
@@ -258,57 +364,37 @@ def trbdf2_step(z, t, h, sys, nw, co, fs, ist, cnt, LU, piv, fnext, zdot, ints, 
     dh = co[1] * h
     expl = np.empty(n)
     if ist[3] == 0:
-        _residual(z, t, addrs, meta, Pf, gf, ff, indptr, indices, ndata, expl)
+        _residual(z, t, sys, expl)
         cnt[1] += 1
         for i in range(n):
             if M[i] == 0.0:
                 expl[i] = 0.0
     else:
-        expl[:] = fnext
-    tg = t + gam * h
-    if ist[4] == 0:
-        zg0 = z.copy()
-    else:
-        zg0 = np.empty(n)
+        for i in range(n):
+            expl[i] = fnext[i]
+    zg0 = z.copy()
+    if ist[4] != 0:
         gh = gam * h
         for i in range(n):
             zg0[i] = zdot[i] * gh + z[i]
-    status, zg = _newton(1, zg0, z, expl, tg, dh, sys, st, fs, ist, cnt, LU, piv, ints, tol)
+    status, zg = _newton(ints[3], zg0, z, expl, t + gam * h, dh, sys, st, fs, ist, cnt, LU, piv,
+                         ints, tol)
+    base = np.empty(n)
     if status == OK:
-        base = np.empty(n)
         z10 = np.empty(n)
         for i in range(n):
             base[i] = c1 * zg[i] - c0 * z[i]
             z10[i] = (zg[i] - z[i]) / gam + z[i]
-        t1 = t + h
-        status, z1 = _newton(2, z10, base, expl, t1, dh, sys, st, fs, ist, cnt, LU, piv, ints,
-                             tol)
-    if status == OK:
-        for j in range(g.size):  # pin_crossings: a free state beyond its limit
-            x = z1[g[j]]
-            if x > beyond_hi[j] or x < beyond_lo[j]:
-                status = CROSSED
-                break
+        status, z1 = _newton(ints[4], z10, base, expl, t + h, dh, sys, st, fs, ist, cnt, LU, piv,
+                             ints, tol)
+        if status == OK and _crossed(z1, nw):
+            status = CROSSED
     if status != OK:
-        fs[:] = fs0
-        ist[:] = ist0
-        cnt[:] = cnt0
+        _put(fs, fs0)  # (loops: a slice assignment's shape check costs seconds of compile)
+        _put(ist, ist0)
+        _put(cnt, cnt0)
         return status
-    for i in range(n):
-        fnext[i] = (z1[i] - base[i]) * M[i] / dh
-        zdot[i] = (z1[i] - z[i]) / h
-        out[i] = z1[i]
-    ist[3] = 1
-    ist[4] = 1
     cnt[0] += 1
-    for j in range(g.size):  # clip_limits, then the derivative is re-evaluated
-        k = g[j]
-        x = out[k]
-        c = min(max(x, lo[j]), hi[j])
-        if c != x and x == x:  # (a NaN stays, and is reported below)
-            out[k] = c
-            ist[3] = 0
-    for i in range(n):
-        if not np.isfinite(out[i]):
-            return NONFINITE
+    if not _accept(z, z1, base, h, dh, M, nw, ist, fnext, zdot, out, aux, sync):
+        return NONFINITE
     return OK

@@ -114,7 +114,7 @@ class CompiledStepper:
         c1 = 1.0 / (GAMMA * (2.0 - GAMMA))  # as TRBDF2.step
         c0 = (1.0 - GAMMA) ** 2 * c1
         self.co = np.array([GAMMA, D_TRBDF2, c1, c0])
-        self.ints = np.array([nt.max_iter, nt.max_age, nt.slow_iter], dtype=np.int64)
+        self.ints = np.array([nt.max_iter, nt.max_age, nt.slow_iter, 1, 2], dtype=np.int64)
         self.tol = float(nt.tol)
         self.fs = np.array([0.0, 1.0])
         self.ist = np.zeros(5, dtype=np.int64)  # age, lu_valid, slot, has_f, has_zdot
@@ -130,6 +130,10 @@ class CompiledStepper:
             addrs.append(_addresses(k._res, sk.RES_SIG) + _addresses(k._jac, sk.JAC_SIG))
         self.addrs = np.array(addrs, dtype=np.int64).reshape(-1, 4)
         self._fn = None
+        #: the rotor angles' indices (``_run``'s synchronism test) and, after a step taken,
+        #: their largest and smallest value
+        self.sync = np.zeros(0, dtype=np.int64)
+        self.aux = np.zeros(2)
         #: how many steps ended with each status (0: taken; the others: given back)
         self.codes = [0] * 6
         self.rebuild()
@@ -175,11 +179,13 @@ class CompiledStepper:
             self.args_nw = (np.ascontiguousarray(g, dtype=np.int64), nlo, nhi, blo, bhi, lo, hi)
 
     def step(self, z: np.ndarray, t: float, h: float):
-        """``(status, z1)``: status 0 and the accepted point, else the status (the step is
-        to be done by the Python path; the state is as before)."""
+        """``(status, z1)``: status OK and the accepted point (:attr:`aux` the extremes of
+        its rotor angles), else the status (the step is to be done by the Python path; the
+        state is as before)."""
         out = np.empty(z.size)
         args = (z, t, h, self.args_sys, self.args_nw, self.co, self.fs, self.ist, self.cnt,
-                self.LU, self.piv, self.fnext, self.zdot, self.ints, self.tol, out)
+                self.LU, self.piv, self.fnext, self.zdot, self.ints, self.tol, out, self.aux,
+                self.sync)
         fn = self._fn
         if fn is None:
             with warnings.catch_warnings():

@@ -202,6 +202,8 @@ def _run(built, sysm, net, events, tf, ctl, integrator, tol, sync_limit_deg, pro
     # the compiled step (compile/stepper.py) when it applies; py_owns: the Python integrator
     # holds the Newton/LU state and the predictor (else the stepper does)
     stp = make_stepper(sysm, integ, ctl.adaptive) if sysm.evaluator is not None else None
+    if stp is not None and check_sync:
+        stp.sync = np.asarray(delta_idx, dtype=np.int64)
     py_owns = True
     wall = time.perf_counter()
     k_step = 0
@@ -296,10 +298,16 @@ def _run(built, sysm, net, events, tf, ctl, integrator, tol, sync_limit_deg, pro
                 ts.append(t)
                 zs.append(z)
             if check_sync:
-                d = z[delta_idx]
-                spread = max(d.max(), fa_max) - min(d.min(), fa_min)
+                if code == stepkernel.OK and not acted:  # the extremes from the compiled step
+                    aux = stp.aux
+                    spread = max(float(aux[0]), fa_max) - min(float(aux[1]), fa_min)
+                else:
+                    d = z[delta_idx]
+                    spread = max(d.max(), fa_max) - min(d.min(), fa_min)
                 if spread > lim:  # a machine tripped since leaves the criterion
                     delta_idx, names_sync = _in_service(sysm, delta_idx, names_sync)
+                    if stp is not None:
+                        stp.sync = np.asarray(delta_idx, dtype=np.int64)
                     d = z[delta_idx]
                     spread = (max(d.max(), fa_max) - min(d.min(), fa_min)) if d.size else 0.0
                 if spread > lim:
