@@ -53,6 +53,25 @@ class StepLU:
         return x
 
 
+def _first_call(disp, args) -> int:
+    """Call the driver the first time in this process: compiled (once per installation) or
+    loaded from numba's cache, the time added to ``kernels.STATS`` as a kernel's."""
+    import time
+
+    before = len(disp.signatures)
+    t0, c0 = time.perf_counter(), time.process_time()
+    with warnings.catch_warnings():  # (numba: "First-class function type feature is
+        warnings.filterwarnings("ignore", message=".*[Ff]irst-class function")  # experimental")
+        st = disp(*args)
+    if len(disp.signatures) > before:
+        kernels.STATS["compile_s"] += time.perf_counter() - t0
+        kernels.STATS["compile_cpu_s"] += time.process_time() - c0
+        stats = getattr(disp, "stats", None)
+        hits = sum(stats.cache_hits.values()) if stats is not None else 0
+        kernels.STATS["loaded" if hits else "compiled"] += 1
+    return st
+
+
 def make(sysm, integ, adaptive: bool):
     """A :class:`CompiledStepper` for this run, or None when it does not apply."""
     from ..sim.integrator import DENSE_LU_MAX, TRBDF2
@@ -188,9 +207,7 @@ class CompiledStepper:
                 self.sync)
         fn = self._fn
         if fn is None:
-            with warnings.catch_warnings():
-                warnings.filterwarnings("ignore", message=".*[Ff]irst-class function")
-                st = self.sk.trbdf2_step(*args)
+            st = _first_call(self.sk.trbdf2_step, args)
             self._resolve(args)
         else:
             st = fn(*args)

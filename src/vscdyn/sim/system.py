@@ -517,9 +517,12 @@ class System:
         """Run every model's discrete logic (contract rule 11) at the point ``z``; returns
         the log lines of the actions taken (parameters changed in place)."""
         out: list[str] = []
-        for b in self.blocks:
-            if type(b.model).has_discrete():
-                out += b.model.discrete(VarView(z[b.gidx], b.pos), t)  # (a fancy index: a copy)
+        blocks = self.__dict__.get("_discrete_blocks")
+        if blocks is None:  # (the blocks are fixed once assembled)
+            blocks = self._discrete_blocks = [b for b in self.blocks
+                                              if type(b.model).has_discrete()]
+        for b in blocks:
+            out += b.model.discrete(VarView(z[b.gidx], b.pos), t)  # (a fancy index: a copy)
         return out
 
     def local_trajectory(self, b: Block, Z: np.ndarray) -> VarView:
