@@ -328,6 +328,9 @@ def _accept(z, z1, base, h, dh, M, nw, ist, fnext, zdot, out, aux, sync):
             b = min(b, out[k])
         aux[0] = a
         aux[1] = b
+    else:  # (no machine in service)
+        aux[0] = -np.inf
+        aux[1] = np.inf
     return True
 
 

@@ -20,6 +20,7 @@ the Python path (the reference).
 
 from __future__ import annotations
 
+import contextlib
 import os
 import warnings
 
@@ -53,27 +54,68 @@ class StepLU:
         return x
 
 
-def _first_call(disp, args) -> int:
-    """Call the driver the first time in this process: compiled (once per installation) or
-    loaded from numba's cache, the time added to ``kernels.STATS`` as a kernel's."""
+_ENTRY: dict[tuple, object] = {}  # the driver's entry point by argument types, per process
+
+
+@contextlib.contextmanager
+def _compile_lock():
+    """An exclusive lock on the driver's compilation (a file in the kernel cache directory),
+    tried without waiting: yields False when another process holds it."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX: no lock
+        yield True
+        return
+    try:
+        f = open(kernels.cache_dir() / "stepkernel.lock", "a")  # noqa: SIM115 - closed below
+    except OSError:
+        yield True
+        return
+    try:
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            yield False
+            return
+        yield True
+    finally:
+        f.close()
+
+
+def _entry(args):
+    """The driver's compiled entry point for the types of ``args``: compiled once per
+    installation (the time added to ``kernels.STATS`` as a kernel's) or loaded from numba's
+    cache; None while another process is compiling it (this run then takes the Python
+    step, so that the two processes of a job pool do not both compile it)."""
     import time
 
-    before = len(disp.signatures)
-    t0, c0 = time.perf_counter(), time.process_time()
-    with warnings.catch_warnings():  # (numba: "First-class function type feature is
-        warnings.filterwarnings("ignore", message=".*[Ff]irst-class function")  # experimental")
-        st = disp(*args)
-    if len(disp.signatures) > before:
-        kernels.STATS["compile_s"] += time.perf_counter() - t0
-        kernels.STATS["compile_cpu_s"] += time.process_time() - c0
-        stats = getattr(disp, "stats", None)
-        hits = sum(stats.cache_hits.values()) if stats is not None else 0
-        kernels.STATS["loaded" if hits else "compiled"] += 1
-    return st
+    from numba import typeof
+
+    from . import stepkernel
+
+    sig = tuple(typeof(a) for a in args)
+    fn = _ENTRY.get(sig)
+    if fn is not None:
+        return fn
+    disp = stepkernel.trbdf2_step
+    with _compile_lock() as got:
+        if not got and not kernels.is_cached(disp):
+            return None
+        t0, c0 = time.perf_counter(), time.process_time()
+        with warnings.catch_warnings():  # (numba: "First-class function type feature is
+            warnings.filterwarnings("ignore", message=".*[Ff]irst-class function")  # exp.")
+            disp.compile(sig)
+    kernels.STATS["compile_s"] += time.perf_counter() - t0
+    kernels.STATS["compile_cpu_s"] += time.process_time() - c0
+    stats = getattr(disp, "stats", None)
+    hits = sum(stats.cache_hits.values()) if stats is not None else 0
+    kernels.STATS["loaded" if hits else "compiled"] += 1
+    fn = _ENTRY[sig] = disp.overloads[sig].entry_point
+    return fn
 
 
-def make(sysm, integ, adaptive: bool):
-    """A :class:`CompiledStepper` for this run, or None when it does not apply."""
+def make(sysm, integ, adaptive: bool, z0: np.ndarray):
+    """A :class:`CompiledStepper` for a run from ``z0``, or None when it does not apply."""
     from ..sim.integrator import DENSE_LU_MAX, TRBDF2
 
     if adaptive or type(integ) is not TRBDF2 or not enabled() or sysm.nz > DENSE_LU_MAX:
@@ -81,14 +123,17 @@ def make(sysm, integ, adaptive: bool):
     ev = getattr(sysm, "evaluator", None)
     if ev is None or not kernels.numba_available():
         return None
-    if ev._lazy is not None or ev._unchecked:  # restored and checked (may drop a kernel)
-        ev.residual(np.zeros(sysm.nz), 0.0)
+    if ev._lazy is not None or ev._unchecked:  # restored and checked (may drop a kernel),
+        ev.residual(z0, 0.0)  # at the point where the Python path's first call would be
     if ev.fallback or not ev.kernels:
         return None
     global LAST_CODES
     try:
         stp = CompiledStepper(sysm, integ)
     except _NotApplicable:
+        return None
+    stp._fn = _entry(stp.arguments(z0, 0.0, 0.01, np.empty(z0.size)))
+    if stp._fn is None:
         return None
     LAST_CODES = stp.codes
     return stp
@@ -202,26 +247,17 @@ class CompiledStepper:
         its rotor angles), else the status (the step is to be done by the Python path; the
         state is as before)."""
         out = np.empty(z.size)
-        args = (z, t, h, self.args_sys, self.args_nw, self.co, self.fs, self.ist, self.cnt,
-                self.LU, self.piv, self.fnext, self.zdot, self.ints, self.tol, out, self.aux,
-                self.sync)
-        fn = self._fn
-        if fn is None:
-            st = _first_call(self.sk.trbdf2_step, args)
-            self._resolve(args)
-        else:
-            st = fn(*args)
+        st = self._fn(z, t, h, self.args_sys, self.args_nw, self.co, self.fs, self.ist,
+                      self.cnt, self.LU, self.piv, self.fnext, self.zdot, self.ints, self.tol,
+                      out, self.aux, self.sync)
         self.codes[st] += 1
         return st, out
 
-    def _resolve(self, args) -> None:
-        """The driver's compiled entry point for these argument types (no dispatcher type
-        resolution per step; see ``CompiledEvaluator._resolve``)."""
-        from numba import typeof
-
-        disp = self.sk.trbdf2_step
-        cres = disp.overloads.get(tuple(typeof(a) for a in args))
-        self._fn = cres.entry_point if cres is not None else disp
+    def arguments(self, z: np.ndarray, t: float, h: float, out: np.ndarray) -> tuple:
+        """The driver's arguments for a step (what :meth:`step` passes)."""
+        return (z, t, h, self.args_sys, self.args_nw, self.co, self.fs, self.ist, self.cnt,
+                self.LU, self.piv, self.fnext, self.zdot, self.ints, self.tol, out, self.aux,
+                self.sync)
 
     # ------------------------------------------------------ state sharing
     def push(self, integ) -> None:

@@ -201,7 +201,7 @@ def _run(built, sysm, net, events, tf, ctl, integrator, tol, sync_limit_deg, pro
     fa_min = float(fixed_angles.min()) if len(fixed_angles) else np.inf
     # the compiled step (compile/stepper.py) when it applies; py_owns: the Python integrator
     # holds the Newton/LU state and the predictor (else the stepper does)
-    stp = make_stepper(sysm, integ, ctl.adaptive) if sysm.evaluator is not None else None
+    stp = make_stepper(sysm, integ, ctl.adaptive, z) if sysm.evaluator is not None else None
     if stp is not None and check_sync:
         stp.sync = np.asarray(delta_idx, dtype=np.int64)
     py_owns = True
@@ -248,6 +248,7 @@ def _run(built, sysm, net, events, tf, ctl, integrator, tol, sync_limit_deg, pro
                 if py_owns:
                     py_owns = not stp.pull(integ)
                     if py_owns:  # an LU the stepper cannot take over: the Python path
+                        stp.flush(integ.counters)
                         stp = None
                 if stp is not None:
                     code, z_new = stp.step(z, t, h_try)
