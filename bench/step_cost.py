@@ -7,6 +7,7 @@ whether the steps, Newton iterations and factorisations are the same.
 
     python bench/step_cost.py --out before.npz
     python bench/step_cost.py --out after.npz --compare before.npz
+    VSCDYN_STEPPER=python python bench/step_cost.py   # the Python step (the reference)
 """
 
 from __future__ import annotations
