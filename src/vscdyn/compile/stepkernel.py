@@ -27,7 +27,7 @@ from numba.extending import intrinsic
 from numba.np.arrayobj import make_array, populate_array
 from numba.np.linalg import _LAPACK, ensure_lapack
 
-from .stepper import CROSSED, NEAR_LIMIT, NEWTON_FAILED, NONFINITE, OK, SINGULAR
+from .stepstatus import CROSSED, NEAR_LIMIT, NEWTON_FAILED, NONFINITE, OK, SINGULAR
 
 _f64v = types.float64[::1]
 _f64m = types.float64[:, ::1]

@@ -27,10 +27,7 @@ import warnings
 import numpy as np
 
 from . import kernels
-
-#: status codes of :func:`.stepkernel.trbdf2_step` (OK: the step is taken; NONFINITE: taken,
-#: and not finite; the others give the step back to the Python path)
-OK, NEAR_LIMIT, CROSSED, NEWTON_FAILED, SINGULAR, NONFINITE = 0, 1, 2, 3, 4, 5
+from .stepstatus import CROSSED, NEAR_LIMIT, NEWTON_FAILED, NONFINITE, OK, SINGULAR  # noqa: F401
 
 
 def enabled() -> bool:
