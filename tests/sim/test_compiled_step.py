@@ -103,3 +103,28 @@ def test_not_applicable_keeps_the_python_path(monkeypatch):
         stepper.LAST_CODES = None
         vscdyn.simulate(built, 0.5, dt=0.01, **kw)
         assert stepper.LAST_CODES is None, kw
+
+
+def test_parameter_changed_in_place_by_discrete_logic(monkeypatch):
+    """A model's discrete logic that changes a parameter its equations read, in place and
+    without an action line (as a timer would): the compiled step sees the new value at the
+    next step, as the Python step does (here the UPFC's DC-voltage reference, 1 % up at 2 s;
+    the trajectories then differ from a run without the change)."""
+    from vscdyn.models.converters.upfc import UPFC
+    from vscdyn.studies.paper3m.scenarios import build_scenario, fault
+
+    built = build_scenario("ef", "classical")
+    kw = {"dt": 0.01, "tol": 1e-4}
+    ref = vscdyn.simulate(built, 4.0, [fault()], **kw)
+    orig = UPFC.discrete
+
+    def discrete(self, v, t):
+        out = orig(self, v, t)
+        if 1.995 < t <= 2.005:
+            self.p.vdc_ref[:] *= 1.01
+        return out
+
+    monkeypatch.setattr(UPFC, "discrete", discrete)
+    rp, rc, codes = _both(monkeypatch, built, 4.0, [fault()], **kw)
+    _same(rp, rc, 1e-9)
+    assert np.max(np.abs(rp.Z - ref.Z)) > 1e-4  # the change acted

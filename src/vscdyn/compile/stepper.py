@@ -208,6 +208,7 @@ class CompiledStepper:
         pat = ev.pattern()
         meta, Ps, gs, ps, frs = [], [], [], [], []
         offs = [0, 0, 0, 0]
+        disc = []  # (kernel, offset, shape) of the blocks with discrete logic
         for q, (j, k) in enumerate(ev.kernels.items()):
             b = sysm.blocks[j]
             P = np.ascontiguousarray(k.params(), dtype=float)
@@ -217,6 +218,8 @@ class CompiledStepper:
             g = np.ascontiguousarray(b.gidx, dtype=np.int64)
             meta.append([offs[0], *P.shape, offs[1], *g.shape, offs[2], *pos.shape,
                          1 if k.n_nw else 0, offs[3], *fr.shape])
+            if type(b.model).has_discrete():
+                disc.append((k, offs[0], P.shape))
             for a, i in ((P, 0), (g, 1), (pos, 2), (fr, 3)):
                 offs[i] += a.size
             Ps.append(P.ravel())
@@ -231,13 +234,33 @@ class CompiledStepper:
                          np.ascontiguousarray(ev._net_data, dtype=float),
                          np.ascontiguousarray(pat.keys, dtype=np.int64),
                          np.ascontiguousarray(sysm.M, dtype=float))
-        nw = sysm._nw_all()
+        Pf = self.args_sys[2]
+        self._disc = [(k, Pf[o:o + sh[0] * sh[1]].reshape(sh)) for k, o, sh in disc]
+        self._disc_nw = any(sysm.blocks[j].nw_rows and type(sysm.blocks[j].model).has_discrete()
+                            for j in ev.kernels)
+        self._set_nw()
+
+    def _set_nw(self) -> None:
+        nw = self.sys._nw_all()
         if nw is None:
             e = np.zeros(0)
             self.args_nw = (np.zeros(0, dtype=np.int64), e, e, e, e, e, e)
         else:
             _b, g, lo, hi, (nlo, nhi, blo, bhi) = nw
             self.args_nw = (np.ascontiguousarray(g, dtype=np.int64), nlo, nhi, blo, bhi, lo, hi)
+
+    def after_discrete(self) -> None:
+        """After a discrete update that took no action: the parameters of the blocks with
+        discrete logic copied again (it may change some in place, e.g. a timer), and their
+        limits."""
+        for k, view in self._disc:
+            P = k.params()
+            if P.shape != view.shape:
+                self.rebuild()
+                return
+            np.copyto(view, P)
+        if self._disc_nw:
+            self._set_nw()
 
     def step(self, z: np.ndarray, t: float, h: float):
         """``(status, z1)``: status OK and the accepted point (:attr:`aux` the extremes of

@@ -280,6 +280,8 @@ def _run(built, sysm, net, events, tf, ctl, integrator, tol, sync_limit_deg, pro
                 if not np.isfinite(z).all():
                     raise SimulationError(f"the solution became non-finite at t = {t:.6g} s")
             acted = sysm.discrete_update(z, t) if discrete else []
+            if discrete and not acted and stp is not None:
+                stp.after_discrete()  # (parameters it changed in place without an action)
             if acted:  # a device switched mode: like an event (contract rule 11)
                 ts.append(t)
                 zs.append(z)
