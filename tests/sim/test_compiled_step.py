@@ -67,14 +67,27 @@ def test_paper_cases(monkeypatch, scenario, machines):
 
 def test_exciter_at_its_ceiling(monkeypatch):
     """wscc9_detailed (71 variables, dense LU), a 0.1-s fault at bus 7: an IEEEX1 regulator
-    state reaches its upper limit; the steps near the limit and the crossing are given back to
-    the Python path (freeze_limits with a held state, pin_crossings' redo)."""
+    state reaches its upper limit; the steps near the limit are taken with the status of
+    freeze_limits (its general case) given to the kernels, the crossing is given back to the
+    Python path (pin_crossings' redo)."""
     built = vscdyn.prepare(vscdyn.load_case("wscc9_detailed"))
     rp, rc, codes = _both(monkeypatch, built, 6.0, [vscdyn.Fault("7", 1.0, 1.1)], dt=1 / 120)
     _same(rp, rc, 1e-9)
     _b, g, _lo, hi, _th = built.system._nw_all()
     assert np.any(np.abs(rp.Z[:, g] - hi) < 1e-9)  # a state held at its ceiling
-    assert codes[stepper.NEAR_LIMIT] > 0 and codes[stepper.CROSSED] > 0
+    assert codes[stepper.FROZEN] > 0 and codes[stepper.CROSSED] > 0
+
+
+def test_above_the_dense_lu_threshold(monkeypatch):
+    """kundur_full (110 variables, above DENSE_LU_MAX: the Python step factors by KLU): the
+    compiled step with its dense LU, and the steps it gives back factored dense too; against
+    the Python step with KLU the same work and the trajectories within round-off (measured
+    6e-12); SEXS exciters near their limits take the frozen path."""
+    built = vscdyn.prepare(vscdyn.load_case("kundur_full"))
+    assert integ_mod.DENSE_LU_MAX < built.system.nz <= stepper.STEP_DENSE_MAX
+    rp, rc, codes = _both(monkeypatch, built, 5.0, [vscdyn.Fault("7", 1.0, 1.1)], dt=1 / 120)
+    _same(rp, rc, 1e-9)
+    assert codes[stepper.FROZEN] > 0
 
 
 def test_newton_failure_goes_to_the_halving_path(monkeypatch):

@@ -288,10 +288,13 @@ def _near(z, nw):
 
 
 @njit(cache=True, error_model="numpy")
-def _crossed(z, nw):
-    """``System.pin_crossings``' test: a free state beyond its limit."""
+def _crossed(z, nw, held, given):
+    """``System.pin_crossings``' test: a free state (not ``held``, when ``given``) beyond its
+    limit."""
     g, beyond_lo, beyond_hi = nw[0], nw[3], nw[4]
     for j in range(g.size):
+        if given and held[j]:
+            continue
         x = z[g[j]]
         if x > beyond_hi[j] or x < beyond_lo[j]:
             return True
@@ -342,7 +345,7 @@ def _put(a, b):
 
 @njit(cache=True, error_model="numpy")
 def trbdf2_step(z, t, h, sys, nw, co, fs, ist, cnt, LU, piv, fnext, zdot, ints, tol, out,
-                aux, sync):
+                aux, sync, held):
     """One TR-BDF2 step from ``(t, z)`` of length ``h`` into ``out``; returns a status (OK:
     ``out`` holds the accepted, clipped point and the state is advanced; NONFINITE: the same,
     not finite; any other: the state is as before the call, ``out`` undefined).
@@ -353,8 +356,11 @@ def trbdf2_step(z, t, h, sys, nw, co, fs, ist, cnt, LU, piv, fnext, zdot, ints, 
     ``fs = [key, eta]``; ``ist = [age, lu_valid, slot, has_f, has_zdot]``; ``cnt = [steps,
     nfev, njev, nlu, newton_iters]``; ``LU``/``piv`` two slots of factors (the factors the
     step starts with are kept, so that a step given back to Python starts from them);
-    ``aux``: the extremes of ``out[sync]``."""
-    if _near(z, nw):
+    ``aux``: the extremes of ``out[sync]``; ``ints[5]`` 1 when the caller has frozen the
+    limits (``held``: which non-windup states are held, the kernels' status in ``sys``), else
+    0 (the freeze test here: no state near a limit, none held)."""
+    given = ints[5] != 0  # the held status set by System.freeze_limits (in the kernels' ff)
+    if not given and _near(z, nw):
         return NEAR_LIMIT
     n = z.size
     M = sys[11]
@@ -390,7 +396,7 @@ def trbdf2_step(z, t, h, sys, nw, co, fs, ist, cnt, LU, piv, fnext, zdot, ints, 
             z10[i] = (zg[i] - z[i]) / gam + z[i]
         status, z1 = _newton(ints[4], z10, base, expl, t + h, dh, sys, st, fs, ist, cnt, LU, piv,
                              ints, tol)
-        if status == OK and _crossed(z1, nw):
+        if status == OK and _crossed(z1, nw, held, given):
             status = CROSSED
     if status != OK:
         _put(fs, fs0)  # (loops: a slice assignment's shape check costs seconds of compile)

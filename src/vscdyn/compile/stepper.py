@@ -6,16 +6,17 @@ and the integrator state it shares with the Python path.
 non-windup state near a limit), the two TR-BDF2 stages with the modified Newton iteration of
 ``Newton.solve`` (the same tolerance, rate estimate, LU age and refresh rules), the dense LU of
 ``M - d h J`` from the compiled Jacobian kernels, ``System.pin_crossings``' test,
-``System.clip_limits`` and the finiteness check. Anything else (a state near its limit, a
-crossing, a Newton failure, a singular matrix) gives the step back: the stepper's state is as
+``System.clip_limits`` and the finiteness check. Anything else (a crossing, a Newton
+failure, a singular matrix) gives the step back: the stepper's state is as
 before the call, it is handed to the Python integrator (:meth:`push`: the LU factors, their
 key and age, the rate estimate, the predictor and the stage derivative) and the step is done
 the Python way; :meth:`pull` takes the state back. The work counters are added to the
 integrator's at the end (:meth:`flush`).
 
 It applies to the ``trbdf2`` integrator with fixed steps, every block compiled, a system small
-enough for the dense LU (``DENSE_LU_MAX``), numba available; ``VSCDYN_STEPPER=python`` keeps
-the Python path (the reference).
+enough for a dense LU (:data:`STEP_DENSE_MAX`), numba available; ``VSCDYN_STEPPER=python``
+keeps the Python path (the reference). A state near its limit: ``System.freeze_limits`` (its
+general case, in Python) sets the held status, which the compiled step then uses.
 """
 
 from __future__ import annotations
@@ -27,7 +28,15 @@ import warnings
 import numpy as np
 
 from . import kernels
-from .stepstatus import CROSSED, NEAR_LIMIT, NEWTON_FAILED, NONFINITE, OK, SINGULAR  # noqa: F401
+from .stepstatus import (  # noqa: F401
+    CROSSED,
+    FROZEN,
+    NEAR_LIMIT,
+    NEWTON_FAILED,
+    NONFINITE,
+    OK,
+    SINGULAR,
+)
 
 
 def enabled() -> bool:
@@ -50,6 +59,12 @@ class StepLU:
         self._solve(self.a, self.piv, b, x)
         return x
 
+
+#: up to this many variables the compiled step applies, with its dense LU; above
+#: ``DENSE_LU_MAX`` (99) the run's Python steps then factor dense too (``Newton.dense``).
+#: Measured (docs/performance.md 7.3): twice as fast as the Python step with KLU at 100 and
+#: 110 variables, 1.5 times slower at 158 (the dense solves)
+STEP_DENSE_MAX = 120
 
 _ENTRY: dict[tuple, object] = {}  # the driver's entry point by argument types, per process
 
@@ -113,9 +128,9 @@ def _entry(args):
 
 def make(sysm, integ, adaptive: bool, z0: np.ndarray):
     """A :class:`CompiledStepper` for a run from ``z0``, or None when it does not apply."""
-    from ..sim.integrator import DENSE_LU_MAX, TRBDF2
+    from ..sim.integrator import TRBDF2
 
-    if adaptive or type(integ) is not TRBDF2 or not enabled() or sysm.nz > DENSE_LU_MAX:
+    if adaptive or type(integ) is not TRBDF2 or not enabled() or sysm.nz > STEP_DENSE_MAX:
         return None
     ev = getattr(sysm, "evaluator", None)
     if ev is None or not kernels.numba_available():
@@ -132,6 +147,7 @@ def make(sysm, integ, adaptive: bool, z0: np.ndarray):
     stp._fn = _entry(stp.arguments(z0, 0.0, 0.01, np.empty(z0.size)))
     if stp._fn is None:
         return None
+    integ.newton.dense = True  # (the steps given back: the stepper's kind of factors)
     LAST_CODES = stp.codes
     return stp
 
@@ -175,7 +191,7 @@ class CompiledStepper:
         c1 = 1.0 / (GAMMA * (2.0 - GAMMA))  # as TRBDF2.step
         c0 = (1.0 - GAMMA) ** 2 * c1
         self.co = np.array([GAMMA, D_TRBDF2, c1, c0])
-        self.ints = np.array([nt.max_iter, nt.max_age, nt.slow_iter, 1, 2], dtype=np.int64)
+        self.ints = np.array([nt.max_iter, nt.max_age, nt.slow_iter, 1, 2, 0], dtype=np.int64)
         self.tol = float(nt.tol)
         self.fs = np.array([0.0, 1.0])
         self.ist = np.zeros(5, dtype=np.int64)  # age, lu_valid, slot, has_f, has_zdot
@@ -196,7 +212,7 @@ class CompiledStepper:
         self.sync = np.zeros(0, dtype=np.int64)
         self.aux = np.zeros(2)
         #: how many steps ended with each status (0: taken; the others: given back)
-        self.codes = [0] * 6
+        self.codes = [0] * 7
         self.rebuild()
 
     def rebuild(self) -> None:
@@ -209,6 +225,7 @@ class CompiledStepper:
         meta, Ps, gs, ps, frs = [], [], [], [], []
         offs = [0, 0, 0, 0]
         disc = []  # (kernel, offset, shape) of the blocks with discrete logic
+        held = []  # (block, offset, shape) of the kernels' held status
         for q, (j, k) in enumerate(ev.kernels.items()):
             b = sysm.blocks[j]
             P = np.ascontiguousarray(k.params(), dtype=float)
@@ -220,6 +237,8 @@ class CompiledStepper:
                          1 if k.n_nw else 0, offs[3], *fr.shape])
             if type(b.model).has_discrete():
                 disc.append((k, offs[0], P.shape))
+            if k.n_nw:
+                held.append((b, offs[3], fr.shape))
             for a, i in ((P, 0), (g, 1), (pos, 2), (fr, 3)):
                 offs[i] += a.size
             Ps.append(P.ravel())
@@ -234,6 +253,8 @@ class CompiledStepper:
                          np.ascontiguousarray(ev._net_data, dtype=float),
                          np.ascontiguousarray(pat.keys, dtype=np.int64),
                          np.ascontiguousarray(sysm.M, dtype=float))
+        ff = self.args_sys[4]
+        self._held = [(b, ff[o:o + sh[0] * sh[1]].reshape(sh)) for b, o, sh in held]
         Pf = self.args_sys[2]
         self._disc = [(k, Pf[o:o + sh[0] * sh[1]].reshape(sh)) for k, o, sh in disc]
         self._disc_nw = any(sysm.blocks[j].nw_rows and type(sysm.blocks[j].model).has_discrete()
@@ -245,8 +266,10 @@ class CompiledStepper:
         if nw is None:
             e = np.zeros(0)
             self.args_nw = (np.zeros(0, dtype=np.int64), e, e, e, e, e, e)
+            self.held = np.zeros(0, dtype=np.bool_)
         else:
             _b, g, lo, hi, (nlo, nhi, blo, bhi) = nw
+            self.held = np.zeros(g.size, dtype=np.bool_)
             self.args_nw = (np.ascontiguousarray(g, dtype=np.int64), nlo, nhi, blo, bhi, lo, hi)
 
     def after_discrete(self) -> None:
@@ -269,15 +292,44 @@ class CompiledStepper:
         out = np.empty(z.size)
         st = self._fn(z, t, h, self.args_sys, self.args_nw, self.co, self.fs, self.ist,
                       self.cnt, self.LU, self.piv, self.fnext, self.zdot, self.ints, self.tol,
-                      out, self.aux, self.sync)
+                      out, self.aux, self.sync, self.held)
+        if st == NEAR_LIMIT:  # a state near its limit: frozen here, the step compiled
+            st = self._step_frozen(z, t, h, out)
+            self.codes[FROZEN] += 1
         self.codes[st] += 1
         return st, out
+
+    def _step_frozen(self, z: np.ndarray, t: float, h: float, out: np.ndarray) -> int:
+        """The step with ``System.freeze_limits``' held status (its general case, in
+        Python) given to the kernels; CROSSED gives the step back (``pin_crossings``' redo is
+        the Python path's)."""
+        sysm = self.sys
+        z0 = sysm.freeze_limits(z, t)
+        try:
+            for b, view in self._held:
+                view[:] = b.frozen
+            np.concatenate([f for b in sysm._nw_all()[0] for f in b.frozen], out=self.held)
+            f_saved = self.ist[3]
+            if z0 is not z:  # (TRBDF2.forget_derivative, as _step)
+                self.ist[3] = 0
+            self.ints[5] = 1
+            st = self._fn(z0, t, h, self.args_sys, self.args_nw, self.co, self.fs, self.ist,
+                          self.cnt, self.LU, self.piv, self.fnext, self.zdot, self.ints,
+                          self.tol, out, self.aux, self.sync, self.held)
+            if st not in (OK, NONFINITE):
+                self.ist[3] = f_saved  # (given back: the state as before)
+            return st
+        finally:
+            self.ints[5] = 0
+            for _b, view in self._held:
+                view[:] = False
+            sysm.release_limits()
 
     def arguments(self, z: np.ndarray, t: float, h: float, out: np.ndarray) -> tuple:
         """The driver's arguments for a step (what :meth:`step` passes)."""
         return (z, t, h, self.args_sys, self.args_nw, self.co, self.fs, self.ist, self.cnt,
                 self.LU, self.piv, self.fnext, self.zdot, self.ints, self.tol, out, self.aux,
-                self.sync)
+                self.sync, self.held)
 
     # ------------------------------------------------------ state sharing
     def push(self, integ) -> None:

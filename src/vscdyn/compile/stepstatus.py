@@ -3,3 +3,6 @@ step is taken; NONFINITE, taken and not finite; the others give the step back to
 path (a state near its limit, a crossing, a Newton failure, a singular iteration matrix)."""
 
 OK, NEAR_LIMIT, CROSSED, NEWTON_FAILED, SINGULAR, NONFINITE = 0, 1, 2, 3, 4, 5
+#: not a status: the index of ``CompiledStepper.codes`` that counts the steps taken with the
+#: limits frozen by ``System.freeze_limits`` (a state near its limit)
+FROZEN = 6

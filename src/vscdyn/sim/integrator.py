@@ -86,6 +86,9 @@ class Newton:
     max_age: int = 50
     slow_iter: int = 2  # a solve needing more iterations refreshes the Jacobian next time
     counters: Counters = field(default_factory=Counters)
+    #: factor dense above DENSE_LU_MAX too (set for a run by the compiled step, whose LU is
+    #: dense, so that the steps it gives back use the same kind of factors)
+    dense: bool = False
 
     def __post_init__(self) -> None:
         self.lu = None
@@ -99,7 +102,7 @@ class Newton:
 
     def _factor(self, sys: System, z: np.ndarray, t: float, dh: float) -> None:
         try:
-            if sys.nz <= DENSE_LU_MAX:
+            if sys.nz <= DENSE_LU_MAX or self.dense:
                 A = sys.jacobian_dense(z, t)
                 self.counters.njev += 1
                 A *= -dh
