@@ -7,8 +7,11 @@ of each over the sizes.
 
 Per size (one process, the case prepared at its equilibrium): the residual (network product +
 compiled kernels), the Jacobian values, the network product alone, KLU's numeric factorisation
-of ``M - d h J`` (full, and a refactorisation on the previous pivots), a KLU triangular solve,
-the same solve by SuperLU, and the fill of KLU's factors (non-zeros of L + U per variable);
+of ``M - d h J`` and a triangular solve by ``kvxopt``'s binding, then by the direct binding
+(:mod:`vscdyn.compile.klu_ctypes`) for each ordering (AMD, COLAMD, METIS nested dissection when
+``pymetis`` is installed): the analysis, a factorisation with partial pivoting, a
+refactorisation on its pivots, the pivot-growth check, a solve; the same solve by SuperLU, and
+the fill of each (non-zeros of L + U per variable);
 then the set-up parts (parse, power flow, models and initialisation). Best of ``--repeat``
 (CPU seconds, ``time.process_time``); the load average is printed, since the machine may be
 shared.
@@ -17,6 +20,7 @@ shared.
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
 import sys
@@ -37,6 +41,14 @@ def _best(f, repeat: int, number: int) -> float:
             f()
         best = min(best, (time.process_time() - c0) / number)
     return best
+
+
+def _solve(num, b: np.ndarray) -> np.ndarray:
+    """A solve as :class:`vscdyn.compile.linsolve.KLUFactor` does it (the right-hand side
+    copied in, the solution copied out)."""
+    x = b.copy()
+    num.solve_inplace(x)
+    return x
 
 
 def measure(n_bus: int, repeat: int) -> dict:
@@ -74,33 +86,47 @@ def measure(n_bus: int, repeat: int) -> dict:
     data *= -dh
     pat = ev._pattern
     data[pat.diag] += sysm.M
-    klu = linsolve.KLUPattern(pat.nz, pat.indices, pat.indptr)
-    f = klu.factor(data)
-    out["KLU numeric"] = _best(lambda: klu.factor(data), repeat, max(3, number // 10))
-    A = f._A
-    try:
-        N0 = f._N
-        linsolve._klu.numeric(A, klu._symbolic, N0)
-        out["KLU refactor"] = _best(lambda: linsolve._klu.numeric(A, klu._symbolic, N0), repeat,
-                                    max(3, number // 10))
-    except TypeError:
-        out["KLU refactor"] = float("nan")
     b = np.random.default_rng(1).standard_normal(sysm.nz)
-    out["KLU solve"] = _best(lambda: f.solve(b), repeat, number)
+    if linsolve._klu is not None:  # kvxopt's binding (AMD, a fresh numeric factorisation)
+        klu = linsolve.KvxoptKLUPattern(pat.nz, pat.indices, pat.indptr)
+        f = klu.factor(data)
+        out["kvxopt factor"] = _best(lambda: klu.factor(data), repeat, max(3, number // 10))
+        out["kvxopt solve"] = _best(lambda: f.solve(b), repeat, number)
+        try:
+            L, U, *_ = linsolve._klu.get_numeric(f._A, klu._symbolic, f._N)
+            out["kvxopt fill"] = (len(L) + len(U)) / sysm.nz
+        except Exception:  # the binding's accessor differs between versions
+            out["kvxopt fill"] = float("nan")
+    # the direct binding: each ordering; factor = klu_factor, refactor = klu_refactor on its
+    # pivots (+ the pivot-growth check, timed apart)
+    from vscdyn.compile import klu_ctypes
+
+    orders = ["amd", "colamd"] + (["metis"] if klu_ctypes.metis_available() else [])
+    if klu_ctypes.load() is None:
+        orders = []
+    Ax = np.ascontiguousarray(data)
+    for o in orders:
+        c0 = time.process_time()
+        sym = klu_ctypes.Symbolic(pat.nz, pat.indptr, pat.indices, o)
+        out[f"{o} analyze"] = time.process_time() - c0
+        num = klu_ctypes.Numeric(sym, Ax)
+        out[f"{o} factor"] = _best(lambda s=sym: klu_ctypes.Numeric(s, Ax), repeat,
+                                   max(3, number // 10))
+        out[f"{o} refactor"] = _best(lambda m=num: m.refactor(Ax), repeat, max(3, number // 10))
+        out[f"{o} rgrowth"] = _best(lambda m=num: m.rgrowth(Ax), repeat, number)
+        out[f"{o} solve"] = _best(lambda m=num: _solve(m, b), repeat, number)
+        out[f"{o} fill"] = num.fill() / sysm.nz
+        del num, sym
     S = sp.csc_matrix((data, pat.indices, pat.indptr), shape=(pat.nz, pat.nz))
     slu = linsolve.superlu(S)
     out["SuperLU solve"] = _best(lambda: slu.solve(b), repeat, number)
-    out["SuperLU fill per var"] = (slu.L.nnz + slu.U.nnz) / sysm.nz
-    try:
-        L, U, *_ = linsolve._klu.get_numeric(A, klu._symbolic, f._N)
-        out["KLU fill per var"] = (len(L) + len(U)) / sysm.nz
-    except Exception:  # the binding's accessor differs between versions
-        out["KLU fill per var"] = float("nan")
+    out["SuperLU fill"] = (slu.L.nnz + slu.U.nnz) / sysm.nz
     return out
 
 
-PARTS = ("residual", "network product", "Jacobian values", "KLU numeric", "KLU refactor",
-         "KLU solve", "SuperLU solve")
+def _parts(r: dict) -> list[str]:
+    return [k for k in r if k not in ("buses", "vars", "load") and not k.endswith("_s")
+            and not k.endswith("fill") and not k.endswith("analyze")]
 
 
 def fit(sizes, values) -> float:
@@ -118,6 +144,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--sizes", default="1000,2000,5000,10000")
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--json", help="write the rows here")
     a = ap.parse_args(argv)
     rows = []
     for n in (int(s) for s in a.sizes.split(",")):
@@ -126,15 +153,19 @@ def main(argv=None) -> int:
         r["load"] = load
         rows.append(r)
         print(f"{n} buses, {r['vars']} vars, load {load:.1f}: "
-              + ", ".join(f"{k} {1e6 * r[k]:.1f} us" for k in PARTS)
-              + f"; fill per var KLU {r['KLU fill per var']:.1f}, SuperLU "
-              f"{r['SuperLU fill per var']:.1f}; set-up: parse {r['parse_s']:.2f} s, "
-              f"power flow {r['powerflow_s']:.2f} s, build+init {r['build_init_s']:.2f} s",
-              flush=True)
+              + ", ".join(f"{k} {1e6 * r[k]:.1f} us" for k in _parts(r))
+              + "; fill per var: " + ", ".join(f"{k[:-5]} {r[k]:.1f}" for k in r
+                                               if k.endswith("fill"))
+              + "; analyze: " + ", ".join(f"{k[:-8]} {r[k]:.3f} s" for k in r
+                                          if k.endswith("analyze"))
+              + f"; set-up: parse {r['parse_s']:.2f} s, power flow {r['powerflow_s']:.2f} s, "
+              f"build+init {r['build_init_s']:.2f} s", flush=True)
     sizes = [r["buses"] for r in rows]
+    keys = _parts(rows[0]) + [k for k in rows[0] if k.endswith("_s")]
     print("growth exponents: " + ", ".join(
-        f"{k} {fit(sizes, [r[k] for r in rows]):.2f}" for k in
-        PARTS + ("parse_s", "powerflow_s", "build_init_s")))
+        f"{k} {fit(sizes, [r.get(k, math.nan) for r in rows]):.2f}" for k in keys))
+    if a.json:
+        Path(a.json).write_text(json.dumps(rows, indent=1))
     return 0
 
 

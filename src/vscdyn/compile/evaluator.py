@@ -339,14 +339,15 @@ class CompiledEvaluator:
         data *= a[pat.indices]  # CSC: the row of each entry
         data[pat.diag] += 1.0 - a
         if self._klu is None or self._klu_for is not pat:
-            self._klu = linsolve.KLUPattern(pat.nz, pat.indices, pat.indptr)
+            self._klu = linsolve.klu_pattern(pat.nz, pat.indices, pat.indptr)
             self._klu_for = pat
         return self._klu.factor(data)
 
     def factor(self, z: np.ndarray, t: float, dh: float):
         """LU factors of ``M - dh J`` with a ``solve`` method (KLU with the symbolic analysis
-        of the pattern kept, or SuperLU; see :mod:`vscdyn.compile.linsolve`); RuntimeError if
-        singular."""
+        of the pattern kept and, through the direct binding, the pivot sequence reused while
+        the pivots stay sound; or SuperLU; see :mod:`vscdyn.compile.linsolve`); RuntimeError
+        if singular."""
         if self.lu_kind != "klu" or not linsolve.klu_available():
             return linsolve.superlu(self.iteration_matrix(z, t, dh))
         data = self.jacobian_values(z, t)
@@ -354,6 +355,6 @@ class CompiledEvaluator:
         pat = self._pattern
         data[pat.diag] += self.sys.M
         if self._klu is None or self._klu_for is not pat:
-            self._klu = linsolve.KLUPattern(pat.nz, pat.indices, pat.indptr)
+            self._klu = linsolve.klu_pattern(pat.nz, pat.indices, pat.indptr)
             self._klu_for = pat
         return self._klu.factor(data)

@@ -1,20 +1,37 @@
 """Sparse LU of the iteration matrix on a fixed pattern: KLU when available, else SuperLU.
 
-KLU (SuiteSparse, through the ``kvxopt`` binding, part of the ``fast`` extra) keeps the
-symbolic analysis (block triangular form, AMD ordering) of a pattern and refactors new values
-on it; its triangular solves are several times cheaper than SuperLU's for the
-iteration matrices of power systems (measurements in ``docs/performance.md``). SuperLU
-(scipy) redoes the ordering at every factorisation.
+KLU (SuiteSparse) keeps the symbolic analysis (block triangular form, fill-reducing ordering)
+of a pattern and factors new values on it; its triangular solves are several times cheaper
+than SuperLU's for the iteration matrices of power systems (measurements in
+``docs/performance.md``). SuperLU (scipy) redoes the ordering at every factorisation.
+
+Two bindings of KLU, both from the ``kvxopt`` package of the ``fast`` extra:
+
+- :class:`KLUPattern` calls the library ``kvxopt`` ships through :mod:`.klu_ctypes`: the
+  ordering is chosen (``VSCDYN_KLU_ORDER``: ``amd``, KLU's default; ``colamd``; ``metis``, a
+  nested dissection by the optional ``pymetis``) and a new factorisation reuses the pivot
+  sequence of an earlier one (``klu_refactor``) unless that lets the pivots grow: when the
+  refactorisation meets a zero pivot, or its reciprocal pivot growth (``klu_rgrowth``) falls
+  below :data:`RGROWTH_RATIO` times that of the last factorisation with partial pivoting, the
+  values are factored afresh (``klu_factor``). ``VSCDYN_KLU_REFACTOR=0`` always factors afresh.
+- :class:`KvxoptKLUPattern`, ``kvxopt``'s own ``klu`` module (AMD, a fresh numeric
+  factorisation each time): the fallback when the library cannot be loaded directly (said
+  once), or when ``VSCDYN_KLU=kvxopt``.
+
+:func:`klu_pattern` picks one. A factorisation object stays valid while it is referenced:
+the pattern refactors only the factors no one holds any more (the integrator's Newton keeps
+one while the algebraic re-solve factors another matrix on the same pattern).
 """
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 import numpy as np
 import scipy.sparse.linalg as spla
 
-from . import kernels
+from . import kernels, klu_ctypes
 
 try:  # optional
     from kvxopt import klu as _klu
@@ -23,13 +40,135 @@ try:  # optional
 except Exception:  # pragma: no cover - depends on the installation
     _klu = None
 
+#: a refactorisation is kept while its reciprocal pivot growth is at least this fraction of
+#: that of the last factorisation with partial pivoting on the pattern
+RGROWTH_RATIO = 1e-2
+
+
+def _direct() -> bool:
+    """True when the ctypes binding is to be used (found, and not switched off)."""
+    if os.environ.get("VSCDYN_KLU", "").strip().lower() == "kvxopt":
+        return False
+    if klu_ctypes.load() is not None:
+        return True
+    if _klu is not None:
+        kernels.note_once("klu_ctypes", f"KLU's library cannot be called directly "
+                          f"({klu_ctypes.why_not()}); kvxopt's KLU binding is used (a fresh "
+                          "factorisation each time)")
+    return False
+
 
 def klu_available() -> bool:
-    return _klu is not None and kernels.enabled()
+    return kernels.enabled() and (_klu is not None or klu_ctypes.load() is not None)
+
+
+def klu_ordering() -> str:
+    """The ordering of :class:`KLUPattern` (``VSCDYN_KLU_ORDER``; ``metis`` without
+    ``pymetis`` installed falls back to AMD, said once)."""
+    o = os.environ.get("VSCDYN_KLU_ORDER", "").strip().lower() or "amd"
+    if o not in ("amd", "colamd", "metis"):
+        kernels.note_once("klu_order", f"VSCDYN_KLU_ORDER={o!r} is not one of amd, colamd, "
+                          "metis; AMD is used")
+        return "amd"
+    if o == "metis" and not klu_ctypes.metis_available():
+        kernels.note_once("klu_metis", "VSCDYN_KLU_ORDER=metis needs pymetis (not installed); "
+                          "AMD is used")
+        return "amd"
+    return o
+
+
+def klu_pattern(n: int, indices: np.ndarray, indptr: np.ndarray):
+    """The KLU symbolic analysis of one CSC pattern, by the direct binding when it loads."""
+    if _direct():
+        return KLUPattern(n, indices, indptr, klu_ordering())
+    return KvxoptKLUPattern(n, indices, indptr)
 
 
 class KLUPattern:
-    """KLU's symbolic factorisation of one sparsity pattern (CSC ``indices``/``indptr``)."""
+    """KLU's symbolic analysis of one sparsity pattern (CSC ``indices``/``indptr``, sorted),
+    called through :mod:`.klu_ctypes`; :meth:`factor` returns a :class:`KLUFactor`."""
+
+    def __init__(self, n: int, indices: np.ndarray, indptr: np.ndarray, ordering: str = "amd",
+                 refactor: bool | None = None):
+        self.n = int(n)
+        self.ordering = ordering
+        if refactor is None:
+            refactor = os.environ.get("VSCDYN_KLU_REFACTOR", "1").strip() not in ("0", "no")
+        self.refactor = refactor
+        self._sym = None
+        if self.n:
+            try:
+                self._sym = klu_ctypes.Symbolic(self.n, indptr, indices, ordering)
+            except RuntimeError:  # the ordering failed (a METIS error): KLU's own AMD
+                if ordering == "amd":
+                    raise
+                kernels.note_once("klu_order_failed", f"the {ordering} ordering failed on a "
+                                  "pattern; AMD is used")
+                self.ordering = "amd"
+                self._sym = klu_ctypes.Symbolic(self.n, indptr, indices, "amd")
+        self._free: list[klu_ctypes.Numeric] = []  # factors no KLUFactor holds any more
+        self._rg_ref = 0.0  # reciprocal pivot growth of the last fresh factorisation
+        self._x = np.zeros(self.n)  # the vector every solve works in (see KLUFactor.solve)
+        #: factorisations with partial pivoting, refactorisations kept, refactorisations
+        #: rejected (then factored afresh)
+        self.counts = {"factor": 0, "refactor": 0, "rejected": 0}
+
+    def factor(self, data: np.ndarray) -> KLUFactor:
+        """Factors of the matrix with values ``data`` on the pattern; RuntimeError if singular."""
+        if self._sym is None:
+            return KLUFactor(self, None)
+        Ax = np.ascontiguousarray(data, dtype=float)
+        num = self._free.pop() if self._free else None
+        if num is not None and self.refactor:
+            if num.refactor(Ax) and num.rgrowth(Ax) >= RGROWTH_RATIO * self._rg_ref:
+                self.counts["refactor"] += 1
+                return KLUFactor(self, num)
+            self.counts["rejected"] += 1
+        del num  # (freed: the factorisation below makes new factors)
+        num = klu_ctypes.Numeric(self._sym, Ax)
+        self.counts["factor"] += 1
+        if self.refactor:
+            self._rg_ref = num.rgrowth(Ax)
+        return KLUFactor(self, num)
+
+    def _release(self, num) -> None:
+        if len(self._free) < 2:
+            self._free.append(num)
+
+
+class KLUFactor:
+    """The ``solve`` of scipy's SuperLU object on one set of KLU factors of a
+    :class:`KLUPattern` (the factors return to the pattern, for a refactorisation, when this
+    object is deleted)."""
+
+    __slots__ = ("_pat", "_num")
+
+    def __init__(self, pat: KLUPattern, num):
+        self._pat, self._num = pat, num
+
+    @property
+    def fill(self) -> int:
+        """Non-zeros of L + U (diagonals included)."""
+        return 0 if self._num is None else self._num.fill()
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        x = self._pat._x
+        x[:] = b
+        if self._num is not None:
+            self._num.solve_inplace(x)
+        return x.copy()
+
+    def __del__(self):
+        if self._num is not None:
+            try:
+                self._pat._release(self._num)
+            except Exception:  # pragma: no cover - interpreter shutdown
+                pass
+
+
+class KvxoptKLUPattern:
+    """KLU's symbolic factorisation of one sparsity pattern (CSC ``indices``/``indptr``) by
+    ``kvxopt``'s ``klu`` module (AMD; every numeric factorisation afresh)."""
 
     def __init__(self, n: int, indices: np.ndarray, indptr: np.ndarray):
         self.n = n
@@ -43,7 +182,7 @@ class KLUPattern:
         self._x = _kmatrix(0.0, (n, 1))
         self._xv = np.frombuffer(self._x, dtype=float)
 
-    def factor(self, data: np.ndarray) -> KLUFactor:
+    def factor(self, data: np.ndarray) -> KvxoptKLUFactor:
         values = _kmatrix(np.ascontiguousarray(data, dtype=float))
         A = self._A
         if A is not None:  # the pattern's matrix, its values replaced (no triplets to sort)
@@ -59,11 +198,11 @@ class KLUPattern:
             N = _klu.numeric(A, self._symbolic)
         except ArithmeticError as exc:
             raise RuntimeError(f"Factor is exactly singular ({exc})") from None
-        return KLUFactor(A, self._symbolic, N, self._x, self._xv)
+        return KvxoptKLUFactor(A, self._symbolic, N, self._x, self._xv)
 
 
-class KLUFactor:
-    """The ``solve`` of scipy's SuperLU object on KLU's factors (``x``, ``xv``: the pattern's
+class KvxoptKLUFactor:
+    """The ``solve`` of scipy's SuperLU object on kvxopt's KLU factors (``x``, ``xv``: the pattern's
     solution vector and its numpy view; each solve returns a copy)."""
 
     def __init__(self, A: Any, S: Any, N: Any, x: Any, xv: np.ndarray):
