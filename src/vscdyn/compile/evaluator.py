@@ -341,7 +341,7 @@ class CompiledEvaluator:
         if self._klu is None or self._klu_for is not pat:
             self._klu = linsolve.klu_pattern(pat.nz, pat.indices, pat.indptr)
             self._klu_for = pat
-        return self._klu.factor(data)
+        return self._klu.factor(data, "algebraic")
 
     def factor(self, z: np.ndarray, t: float, dh: float):
         """LU factors of ``M - dh J`` with a ``solve`` method (KLU with the symbolic analysis

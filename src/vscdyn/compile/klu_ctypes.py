@@ -189,8 +189,11 @@ def _metis_order(nk: int, Cp, Ci, Perm) -> int:
     G.setdiag(0)
     G.eliminate_zeros()
     G.sort_indices()
-    perm = pymetis.nested_dissection(xadj=G.indptr.astype(np.int32),
-                                     adjncy=G.indices.astype(np.int32))
+    xadj, adjncy = G.indptr.astype(np.int32), G.indices.astype(np.int32)
+    if hasattr(pymetis, "CSRAdjacency"):
+        perm = pymetis.nested_dissection(adjacency=pymetis.CSRAdjacency(xadj, adjncy))
+    else:  # older pymetis
+        perm = pymetis.nested_dissection(xadj=xadj, adjncy=adjncy)
     perm = np.asarray(perm[0] if isinstance(perm, tuple) else perm, dtype=np.int32)
     out = np.ctypeslib.as_array(Perm, shape=(nk,))
     out[:] = perm

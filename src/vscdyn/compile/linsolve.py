@@ -42,7 +42,7 @@ except Exception:  # pragma: no cover - depends on the installation
 
 #: a refactorisation is kept while its reciprocal pivot growth is at least this fraction of
 #: that of the last factorisation with partial pivoting on the pattern
-RGROWTH_RATIO = 1e-2
+RGROWTH_RATIO = 1e-3
 
 
 def _direct() -> bool:
@@ -106,34 +106,42 @@ class KLUPattern:
                                   "pattern; AMD is used")
                 self.ordering = "amd"
                 self._sym = klu_ctypes.Symbolic(self.n, indptr, indices, "amd")
-        self._free: list[klu_ctypes.Numeric] = []  # factors no KLUFactor holds any more
-        self._rg_ref = 0.0  # reciprocal pivot growth of the last fresh factorisation
+        # per kind of matrix: factors no KLUFactor holds any more, and the reciprocal pivot
+        # growth of the last fresh factorisation
+        self._free: dict[str, list[klu_ctypes.Numeric]] = {}
+        self._rg_ref: dict[str, float] = {}
         self._x = np.zeros(self.n)  # the vector every solve works in (see KLUFactor.solve)
         #: factorisations with partial pivoting, refactorisations kept, refactorisations
         #: rejected (then factored afresh)
         self.counts = {"factor": 0, "refactor": 0, "rejected": 0}
 
-    def factor(self, data: np.ndarray) -> KLUFactor:
-        """Factors of the matrix with values ``data`` on the pattern; RuntimeError if singular."""
+    def factor(self, data: np.ndarray, kind: str = "") -> KLUFactor:
+        """Factors of the matrix with values ``data`` on the pattern; RuntimeError if singular.
+
+        ``kind`` names the kind of matrix (the iteration matrix, the algebraic re-solve's): a
+        refactorisation reuses the pivots of the same kind only, since the pivots chosen for
+        one kind can let the entries of the other's factors grow."""
         if self._sym is None:
-            return KLUFactor(self, None)
+            return KLUFactor(self, None, kind)
         Ax = np.ascontiguousarray(data, dtype=float)
-        num = self._free.pop() if self._free else None
+        free = self._free.get(kind)
+        num = free.pop() if free else None
         if num is not None and self.refactor:
-            if num.refactor(Ax) and num.rgrowth(Ax) >= RGROWTH_RATIO * self._rg_ref:
+            if num.refactor(Ax) and num.rgrowth(Ax) >= RGROWTH_RATIO * self._rg_ref[kind]:
                 self.counts["refactor"] += 1
-                return KLUFactor(self, num)
+                return KLUFactor(self, num, kind)
             self.counts["rejected"] += 1
         del num  # (freed: the factorisation below makes new factors)
         num = klu_ctypes.Numeric(self._sym, Ax)
         self.counts["factor"] += 1
         if self.refactor:
-            self._rg_ref = num.rgrowth(Ax)
-        return KLUFactor(self, num)
+            self._rg_ref[kind] = num.rgrowth(Ax)
+        return KLUFactor(self, num, kind)
 
-    def _release(self, num) -> None:
-        if len(self._free) < 2:
-            self._free.append(num)
+    def _release(self, num, kind: str) -> None:
+        free = self._free.setdefault(kind, [])
+        if len(free) < 2:
+            free.append(num)
 
 
 class KLUFactor:
@@ -141,10 +149,10 @@ class KLUFactor:
     :class:`KLUPattern` (the factors return to the pattern, for a refactorisation, when this
     object is deleted)."""
 
-    __slots__ = ("_pat", "_num")
+    __slots__ = ("_pat", "_num", "_kind")
 
-    def __init__(self, pat: KLUPattern, num):
-        self._pat, self._num = pat, num
+    def __init__(self, pat: KLUPattern, num, kind: str = ""):
+        self._pat, self._num, self._kind = pat, num, kind
 
     @property
     def fill(self) -> int:
@@ -161,7 +169,7 @@ class KLUFactor:
     def __del__(self):
         if self._num is not None:
             try:
-                self._pat._release(self._num)
+                self._pat._release(self._num, self._kind)
             except Exception:  # pragma: no cover - interpreter shutdown
                 pass
 
@@ -182,7 +190,7 @@ class KvxoptKLUPattern:
         self._x = _kmatrix(0.0, (n, 1))
         self._xv = np.frombuffer(self._x, dtype=float)
 
-    def factor(self, data: np.ndarray) -> KvxoptKLUFactor:
+    def factor(self, data: np.ndarray, kind: str = "") -> KvxoptKLUFactor:
         values = _kmatrix(np.ascontiguousarray(data, dtype=float))
         A = self._A
         if A is not None:  # the pattern's matrix, its values replaced (no triplets to sort)
