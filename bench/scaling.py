@@ -69,7 +69,11 @@ def worker(raw: str, dyr: str, bus: int, tf: float) -> dict:
             "nlu": res.stats["nlu"],
             "compiled": [] if ev_ is None else sorted(built.system.blocks[j].model.name
                                                       for j in ev_.kernels),
-            "lu": None if ev_ is None else ev_.lu_kind}
+            "lu": None if ev_ is None else ev_.lu_kind,
+            # the KLU binding and its factorisations (fresh / refactored / refactor rejected)
+            "klu": None if ev_ is None or ev_._klu is None else
+            {"binding": type(ev_._klu).__name__, "ordering": getattr(ev_._klu, "ordering", "amd"),
+             **getattr(ev_._klu, "counts", {})}}
 
 
 def run_vscdyn(raw: Path, dyr: Path, bus: int, tf: float) -> dict:

@@ -210,6 +210,9 @@ def _metis_callback(nk, Cp, Ci, Perm, _common) -> int:
 _METIS_CB = _USER_ORDER(_metis_callback)
 
 
+_byref, _voidp = C.byref, C.c_void_p  # (kept for the finalisers, past module teardown)
+
+
 def _ptr(a: np.ndarray) -> int:
     return a.ctypes.data
 
@@ -247,11 +250,12 @@ class Symbolic:
         return {"nblocks": h.nblocks, "maxblock": h.maxblock, "nzoff": h.nzoff}
 
     def __del__(self):
-        ptr = getattr(self, "ptr", None)
+        ptr, self.ptr = getattr(self, "ptr", None), None
         if ptr:
-            p = C.c_void_p(ptr)
-            self.lib.klu_free_symbolic(C.byref(p), self._cp)
-            self.ptr = None
+            try:
+                self.lib.klu_free_symbolic(_byref(_voidp(ptr)), self._cp)
+            except Exception:  # pragma: no cover - interpreter shutdown (the OS frees it)
+                pass
 
 
 class Numeric:
@@ -294,8 +298,9 @@ class Numeric:
             raise RuntimeError(f"klu_solve failed (status {s.common.status})")
 
     def __del__(self):
-        ptr = getattr(self, "ptr", None)
+        ptr, self.ptr = getattr(self, "ptr", None), None
         if ptr:
-            p = C.c_void_p(ptr)
-            self.sym.lib.klu_free_numeric(C.byref(p), self.sym._cp)
-            self.ptr = None
+            try:
+                self.sym.lib.klu_free_numeric(_byref(_voidp(ptr)), self.sym._cp)
+            except Exception:  # pragma: no cover - interpreter shutdown (the OS frees it)
+                pass
