@@ -69,7 +69,8 @@ def test_trajectories_unchanged_by_the_lu(case, tmp_path, monkeypatch):
         assert np.array_equal(r.t, ref.t)
         for k in ("steps", "newton_iters", "nlu"):
             assert r.stats[k] == ref.stats[k], k
-        # Round-off only: each LU solves to ~1e-15 relative; the Newton iterates that the
-        # tolerance (1e-5) accepts then differ by the propagated round-off (measured 3e-13
-        # on the synthetic grid, 1e-12 on npcc), far below any modelling effect.
+        # Round-off only: each LU solves to ~1e-15 relative (a refactorisation on pivots
+        # chosen for other values too); the Newton iterates that the tolerance (1e-5) accepts
+        # then differ by the propagated round-off (largest measured: 3e-13 on the synthetic
+        # grid, 7e-12 for SuperLU on npcc), far below any modelling effect.
         assert np.max(np.abs(r.Z - ref.Z) / scale) <= 1e-10

@@ -118,6 +118,10 @@ def _bind(lib) -> None:
         f = getattr(lib, name)
         f.restype, f.argtypes = res, args
     del D
+    # klu_solve again, without argument conversion: called with ctypes objects made once per
+    # set of factors (a conversion per call costs as much as the solve of a small system)
+    lib.solve_prepared = lib["klu_solve"]
+    lib.solve_prepared.restype = I
 
 
 def _defaults_ok(c: Common) -> bool:
@@ -296,6 +300,19 @@ class Numeric:
         s = self.sym
         if not s.lib.klu_solve(s.ptr, self.ptr, s.n, 1, _ptr(b), s._cp):
             raise RuntimeError(f"klu_solve failed (status {s.common.status})")
+
+    def solver(self, x: np.ndarray):
+        """A function of no argument that solves in place in ``x`` (contiguous float64 of
+        length n, kept alive by the caller), its arguments converted once."""
+        s = self.sym
+        f = s.lib.solve_prepared
+        args = (_voidp(s.ptr), _voidp(self.ptr), C.c_int(s.n), C.c_int(1), _voidp(_ptr(x)),
+                s._cp)
+
+        def solve() -> None:
+            if not f(*args):
+                raise RuntimeError(f"klu_solve failed (status {s.common.status})")
+        return solve
 
     def __del__(self):
         ptr, self.ptr = getattr(self, "ptr", None), None

@@ -149,10 +149,11 @@ class KLUFactor:
     :class:`KLUPattern` (the factors return to the pattern, for a refactorisation, when this
     object is deleted)."""
 
-    __slots__ = ("_pat", "_num", "_kind")
+    __slots__ = ("_pat", "_num", "_kind", "_solve")
 
     def __init__(self, pat: KLUPattern, num, kind: str = ""):
         self._pat, self._num, self._kind = pat, num, kind
+        self._solve = None if num is None else num.solver(pat._x)
 
     @property
     def fill(self) -> int:
@@ -162,8 +163,8 @@ class KLUFactor:
     def solve(self, b: np.ndarray) -> np.ndarray:
         x = self._pat._x
         x[:] = b
-        if self._num is not None:
-            self._num.solve_inplace(x)
+        if self._solve is not None:
+            self._solve()
         return x.copy()
 
     def __del__(self):
