@@ -20,8 +20,10 @@ import pstats
 import time
 
 GROUPS = [  # (group, substrings of the profiler's function label) -- first match wins
-    ("LU solve", ("klu.solve", "'solve' of 'SuperLU'", "dgetrs")),
-    ("LU factor", ("klu.numeric", "klu.symbolic", "gstrf", "dgetrf", "gssv")),
+    ("LU solve", ("klu.solve", "'solve' of 'SuperLU'", "dgetrs", "klu_ctypes.py(solve)")),
+    ("LU factor", ("klu.numeric", "klu.symbolic", "gstrf", "dgetrf", "gssv",
+                   "klu_ctypes.py(__init__)", "klu_ctypes.py(refactor)",
+                   "klu_ctypes.py(rgrowth)")),
     ("Jacobian", ("jacobian_values", "_block_derivatives", "_fd_stacked", "_fd_loop",
                   "(jacobian)", "(jacobian_dense)", "(iteration_matrix)", "(_factor)",
                   "(factor)")),
