@@ -71,6 +71,6 @@ def test_trajectories_unchanged_by_the_lu(case, tmp_path, monkeypatch):
             assert r.stats[k] == ref.stats[k], k
         # Round-off only: each LU solves to ~1e-15 relative (a refactorisation on pivots
         # chosen for other values too); the Newton iterates that the tolerance (1e-5) accepts
-        # then differ by the propagated round-off (largest measured: 3e-13 on the synthetic
-        # grid, 7e-12 for SuperLU on npcc), far below any modelling effect.
+        # then differ by the propagated round-off (the largest differences measured are in
+        # docs/performance.md, section 6.1), far below any modelling effect.
         assert np.max(np.abs(r.Z - ref.Z) / scale) <= 1e-10
