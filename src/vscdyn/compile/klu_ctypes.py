@@ -102,14 +102,13 @@ def library_path() -> str | None:
 
 
 def _bind(lib) -> None:
-    P, I, D = C.c_void_p, C.c_int, C.c_double  # noqa: E741 (the C types' initials)
+    P, I = C.c_void_p, C.c_int  # noqa: E741 (pointer, int)
     sigs = {
         "klu_defaults": (I, [P]),
         "klu_analyze": (P, [I, P, P, P]),
         "klu_factor": (P, [P, P, P, P, P]),
         "klu_refactor": (I, [P, P, P, P, P, P]),
         "klu_rgrowth": (I, [P, P, P, P, P, P]),
-        "klu_rcond": (I, [P, P, P]),
         "klu_solve": (I, [P, P, I, I, P, P]),
         "klu_free_symbolic": (I, [P, P]),
         "klu_free_numeric": (I, [P, P]),
@@ -117,7 +116,6 @@ def _bind(lib) -> None:
     for name, (res, args) in sigs.items():
         f = getattr(lib, name)
         f.restype, f.argtypes = res, args
-    del D
     # klu_solve again, without argument conversion: called with ctypes objects made once per
     # set of factors (a conversion per call costs as much as the solve of a small system)
     lib.solve_prepared = lib["klu_solve"]

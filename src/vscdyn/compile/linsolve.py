@@ -41,7 +41,9 @@ except Exception:  # pragma: no cover - depends on the installation
     _klu = None
 
 #: a refactorisation is kept while its reciprocal pivot growth is at least this fraction of
-#: that of the last factorisation with partial pivoting on the pattern
+#: that of the last factorisation with partial pivoting on the pattern: a growth a thousand
+#: times partial pivoting's still solves to round-off for the Newton iteration; the bound
+#: catches a pivot that the new values have made tiny
 RGROWTH_RATIO = 1e-3
 
 
