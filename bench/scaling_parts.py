@@ -10,10 +10,10 @@ compiled kernels), the Jacobian values, the network product alone, KLU's numeric
 of ``M - d h J`` and a triangular solve by ``kvxopt``'s binding, then by the direct binding
 (:mod:`vscdyn.compile.klu_ctypes`) for each ordering (AMD, COLAMD, METIS nested dissection when
 ``pymetis`` is installed): the analysis, a factorisation with partial pivoting, a
-refactorisation on its pivots, the pivot-growth check, a solve; the same solve by SuperLU, and
-the fill of each (non-zeros of L + U per variable);
-then the set-up parts (parse, power flow, models and initialisation). Best of ``--repeat``
-(CPU seconds, ``time.process_time``); the load average is printed, since the machine may be
+refactorisation on its pivots, the pivot-growth check, a solve; the same solve by SuperLU
+(and by MKL PARDISO when ``pypardiso`` is installed), and the fill of each (non-zeros of
+L + U per variable); then the set-up parts (parse, power flow, models and initialisation).
+Best of ``--repeat`` (CPU seconds, ``time.process_time``); the load average is printed, since the machine may be
 shared.
 """
 
@@ -49,6 +49,28 @@ def _solve(num, b: np.ndarray) -> np.ndarray:
     x = b.copy()
     num.solve_inplace(x)
     return x
+
+
+def _pardiso(S, b: np.ndarray, out: dict, repeat: int, number: int) -> None:
+    """MKL PARDISO through ``pypardiso`` when it is installed (not a dependency of vscdyn):
+    analysis, numeric factorisation and solve called phase by phase, so that the wrapper's
+    check of the matrix at each solve is not timed; ``MKL_NUM_THREADS`` sets its threads."""
+    try:
+        import pypardiso
+    except Exception:  # not installed, or MKL's runtime not found
+        return
+    A = S.tocsr()
+    A.sort_indices()
+    ps = pypardiso.PyPardisoSolver()
+    ps.set_phase(11)
+    c0 = time.process_time()
+    ps._call_pardiso(A, b)
+    out["pardiso analyze"] = time.process_time() - c0
+    ps.set_phase(22)
+    out["pardiso factor"] = _best(lambda: ps._call_pardiso(A, b), repeat, max(3, number // 10))
+    ps.set_phase(33)
+    out["pardiso solve"] = _best(lambda: ps._call_pardiso(A, b), repeat, number)
+    out["pardiso fill"] = ps.iparm[17] / A.shape[0]  # iparm(18): non-zeros of the factors
 
 
 def measure(n_bus: int, repeat: int) -> dict:
@@ -118,6 +140,7 @@ def measure(n_bus: int, repeat: int) -> dict:
         out[f"{o} fill"] = num.fill() / sysm.nz
         del num, sym
     S = sp.csc_matrix((data, pat.indices, pat.indptr), shape=(pat.nz, pat.nz))
+    _pardiso(S, b, out, repeat, number)
     slu = linsolve.superlu(S)
     out["SuperLU solve"] = _best(lambda: slu.solve(b), repeat, number)
     out["SuperLU fill"] = (slu.L.nnz + slu.U.nnz) / sysm.nz
