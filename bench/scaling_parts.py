@@ -13,8 +13,8 @@ of ``M - d h J`` and a triangular solve by ``kvxopt``'s binding, then by the dir
 refactorisation on its pivots, the pivot-growth check, a solve; the same solve by SuperLU
 (and by MKL PARDISO when ``pypardiso`` is installed), and the fill of each (non-zeros of
 L + U per variable); then the set-up parts (parse, power flow, models and initialisation).
-Best of ``--repeat`` (CPU seconds, ``time.process_time``); the load average is printed, since the machine may be
-shared.
+Best of ``--repeat`` (CPU seconds, ``time.process_time``); the load average is printed, since
+the machine may be shared.
 """
 
 from __future__ import annotations
