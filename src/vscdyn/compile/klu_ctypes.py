@@ -7,9 +7,9 @@ library directly: ``klu_defaults``, ``klu_analyze`` (AMD or COLAMD on the blocks
 triangular form, or a user ordering function), ``klu_factor``, ``klu_refactor``,
 ``klu_rgrowth``, ``klu_solve`` and the ``klu_free_*`` functions of the 32-bit integer interface.
 
-The library is found by globbing ``kvxopt.libs/libklu*.so*`` beside the installed ``kvxopt``
-package (the wheel's bundled copy, which ``kvxopt`` itself links; KLU is LGPL-2.1+), without
-importing ``kvxopt``. When it is not there, :func:`load` returns None and
+The library is found by globbing ``kvxopt.libs/libklu*.so*`` (or the macOS / Windows
+wheels' folders) beside the installed ``kvxopt`` package (the wheel's bundled copy, which
+``kvxopt`` itself links; KLU is LGPL-2.1+), without importing ``kvxopt``. When it is not there, :func:`load` returns None and
 :mod:`vscdyn.compile.linsolve` keeps ``kvxopt``'s binding (a note is printed once).
 
 The layout of ``klu_common`` is that of ``klu.h`` of KLU 1.3 (SuiteSparse 4.4-5.x): five
@@ -94,10 +94,12 @@ def library_path() -> str | None:
         return None
     for loc in spec.submodule_search_locations:
         site = os.path.dirname(os.path.abspath(loc))
-        for folder in ("kvxopt.libs", ".libs", "kvxopt/.libs"):
-            hits = sorted(glob.glob(os.path.join(site, folder, "libklu*.so*")))
-            if hits:
-                return hits[0]
+        # the bundled-library folders of the Linux, macOS and Windows wheels
+        for folder in ("kvxopt.libs", "kvxopt/.libs", "kvxopt/.dylibs", "kvxopt"):
+            for name in ("libklu*.so*", "libklu*.dylib", "*klu*.dll"):
+                hits = sorted(glob.glob(os.path.join(site, folder, name)))
+                if hits:
+                    return hits[0]
     return None
 
 
