@@ -9,8 +9,9 @@ triangular form, or a user ordering function), ``klu_factor``, ``klu_refactor``,
 
 The library is found by globbing ``kvxopt.libs/libklu*.so*`` (or the macOS / Windows
 wheels' folders) beside the installed ``kvxopt`` package (the wheel's bundled copy, which
-``kvxopt`` itself links; KLU is LGPL-2.1+), without importing ``kvxopt``. When it is not there, :func:`load` returns None and
-:mod:`vscdyn.compile.linsolve` keeps ``kvxopt``'s binding (a note is printed once).
+``kvxopt`` itself links; KLU is LGPL-2.1+), without importing ``kvxopt``. When it is not
+there, :func:`load` returns None and :mod:`vscdyn.compile.linsolve` keeps ``kvxopt``'s binding
+(a note is printed once).
 
 The layout of ``klu_common`` is that of ``klu.h`` of KLU 1.3 (SuiteSparse 4.4-5.x): five
 doubles (tol, memgrow, initmem_amd, initmem, maxwork), three ints (btf, ordering, scale), the
