@@ -105,11 +105,14 @@ class Background:
                 p.wait()
 
 
-def start(calls: list[tuple], cache_dir: Path, processes: int = 2) -> Background | None:
+def start(calls: list[tuple], cache_dir: Path, processes: int = 2, step: bool = False
+          ) -> Background | None:
     """Compile the kernels of ``calls`` (``(fn, *args)``, in the kernel cache ``cache_dir``) in
     up to ``processes`` low-priority processes, the largest kernels first, spread so that each
-    gets about the same amount of generated source. None when there is nothing to do or the
-    processes cannot be started."""
+    gets about the same amount of generated source; with ``step``, the one with the least
+    then also compiles the compiled step (:func:`_compile_step`), which a job whose models
+    all ran on the numpy path never used. None when there is nothing to do or the processes
+    cannot be started."""
     if not calls:
         return None
 
@@ -128,11 +131,13 @@ def start(calls: list[tuple], cache_dir: Path, processes: int = 2) -> Background
         parts[k].append(c)
         load[k] += size(c)
     procs = []
+    least = load.index(min(load))
     try:
-        for part in parts:
+        for k, part in enumerate(parts):
             manifest = _write_manifest(part, cache_dir)
             procs.append(subprocess.Popen(
-                [sys.executable, "-m", "vscdyn.compile.background", str(manifest)],
+                [sys.executable, "-m", "vscdyn.compile.background", str(manifest),
+                 *(["--step"] if step and k == least else [])],
                 stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                 env={**os.environ, ENV: "0"}))
     except OSError:
@@ -156,6 +161,15 @@ def _decode(arg: list, arrays: Any) -> Any:
     if kind == "array":
         return arrays[value]
     return float(value) if kind == "float" else int(value)
+
+
+def _compile_step() -> None:
+    """A short run of the built-in ``smib`` case, whose compiled step (one function for every
+    system, :mod:`.stepper`) is then compiled into numba's cache, or loaded when it is there
+    (its models' kernels too)."""
+    import vscdyn
+
+    vscdyn.simulate(vscdyn.load_case("smib"), 0.05, dt=0.01)
 
 
 def main(argv: list[str]) -> int:
@@ -193,6 +207,11 @@ def main(argv: list[str]) -> int:
         if kernels.is_cached(fn):
             continue
         kernels.timed_first_call(fn, *[_decode(a, arrays) for a in item["args"]])
+    if "--step" in argv[1:]:
+        try:
+            _compile_step()
+        except Exception:  # noqa: BLE001, S110 - the run that needs it compiles it itself
+            pass
     return 0
 
 

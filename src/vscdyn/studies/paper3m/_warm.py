@@ -54,7 +54,7 @@ def warm(machines: str | None = None, defer: bool = False) -> background.Backgro
         for name in WARM:
             build_any(name, machines)
     new = [c for k, c in kernels.DEFERRED.items() if k not in before]
-    return background.start(new, kernels.cache_dir()) if new else None
+    return background.start(new, kernels.cache_dir(), step=True) if new else None
 
 
 def figures() -> None:
