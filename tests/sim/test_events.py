@@ -104,3 +104,20 @@ def test_outputs_of_a_run_keep_its_parameters_after_a_later_run():
     assert abs(later["gen.4_1.p"]).min() > 100.0  # the later run kept the machine
     for name in ("gen.4_1.p", "gen.1_1.te", "bus.8.v"):
         np.testing.assert_array_equal(first[name], fresh[name])
+
+
+@pytest.mark.parametrize("stepper", ["python", "compiled"])
+def test_a_run_with_every_machine_tripped_goes_on(stepper, monkeypatch):
+    """With its only machine tripped (at t = 0) and a synchronism criterion the frozen rotor
+    angle exceeds (10 degrees against the infinite bus' 0), no machine is left to lose
+    synchronism: the run completes with the infinite bus alone (it raised on an empty array)."""
+    from vscdyn.sim import GeneratorTrip
+
+    if stepper == "python":
+        monkeypatch.setenv("VSCDYN_STEPPER", "python")
+    case, pf = two_line_smib()
+    b = build(case, pf, make_models(case))
+    res = simulate(b, 1.0, [GeneratorTrip("G", t=0.0)], dt=0.01, sync_limit_deg=10.0)
+    assert res.status == "completed", res.message
+    assert res.t[-1] == pytest.approx(1.0)
+    assert np.ptp(res["gen.G.delta"]) < 1e-9  # the tripped rotor stays where it was

@@ -313,6 +313,8 @@ def _run(built, sysm, net, events, tf, ctl, integrator, tol, sync_limit_deg, pro
                         stp.sync = np.asarray(delta_idx, dtype=np.int64)
                     d = z[delta_idx]
                     spread = (max(d.max(), fa_max) - min(d.min(), fa_min)) if d.size else 0.0
+                    if not d.size:  # every machine tripped: none is left to lose synchronism
+                        check_sync = False
                 if spread > lim:
                     ref = np.mean(fixed_angles) if len(fixed_angles) else np.mean(d)
                     worst = names_sync[int(np.argmax(np.abs(d - ref)))]
