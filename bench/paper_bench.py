@@ -12,10 +12,10 @@ Prints one JSON object: wall time of the five scenarios run by
 from other processes inflates less; the first run's includes the imports), each scenario's
 own wall time and work counters (last run), the machine's load average, with ``--repeat N``
 the best of N runs and each run's times, and with ``--profile`` the functions where one
-scenario (``ef``) spends its time. With ``--full`` the CPU time is this process's plus the
-jobs' in the worker processes (``workers_job_cpu_s``; the workers' start-up and the fork
-server's imports and warm-up, ``studies/paper3m/_preload.py``, are not in it: ``--workers 1``
-gives the whole CPU time in one process),
+scenario (``ef``) spends its time. With ``--full`` the CPU time is this process's plus its
+workers' (forked from it: their whole CPU time; from a fork server: their jobs',
+``workers_job_cpu_s``, the server's imports and warm-up not in it; ``--workers 1`` gives the
+whole CPU time in one process),
 and the kernel compilation the run did (``compile``; on an empty kernel cache, the kernels
 left to the background compilers, whose models ran on the numpy path). ``--timeline``: when
 each job ran and in which process (0: this one, the others: the workers).
@@ -61,6 +61,9 @@ def main(argv: list[str] | None = None) -> int:
         return (resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime
                 + resource.getrusage(resource.RUSAGE_SELF).ru_utime)
 
+    from vscdyn.jobs._local import start_method
+
+    forked = start_method() == "fork"
     load0 = os.getloadavg()
     runs = []
     for k in range(max(1, args.repeat)):
@@ -73,7 +76,10 @@ def main(argv: list[str] | None = None) -> int:
         t_start = time.time() - (time.perf_counter() - t0)
         comp = m.get("compile", {})
         runs.append({"wall_s": time.perf_counter() - t0,
-                     "cpu_s": cpu_time() - c0 + comp.get("workers_job_cpu_s", 0.0),
+                     # forked workers are this process's children (waited for, so counted);
+                     # a fork server's are not: their jobs' CPU is added
+                     "cpu_s": cpu_time() - c0 + (0.0 if forked else
+                                                 comp.get("workers_job_cpu_s", 0.0)),
                      "loadavg": os.getloadavg(), "compile": comp})
     wall = min(r["wall_s"] for r in runs)
     cpu = min(r["cpu_s"] for r in runs)
