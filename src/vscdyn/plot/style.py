@@ -19,6 +19,9 @@ TITLE_FONTSIZE = 10
 EVENT_STYLE = {"color": "0.45", "lw": 0.8, "ls": ":"}
 #: most lines a legend lists; beyond it the legend is left out (the title says how many)
 MAX_LEGEND = 12
+#: savefig options by format: PNGs with zlib's fastest level (the same pixels as the default
+#: level 6; the file about 10 % larger, its encoding about half the time)
+_SAVE_KW = {"png": {"pil_kwargs": {"compress_level": 1}}}
 
 
 def batch() -> None:
@@ -108,7 +111,8 @@ def save(fig, path: str | os.PathLike, tight: bool = True) -> str:
     fmt = os.path.splitext(path)[1].lstrip(".").lower() or "png"
     if tight:
         fig.tight_layout()
-    atomic_write(path, lambda fh: fig.savefig(fh, dpi=DPI, format=fmt), binary=True)
+    kw = _SAVE_KW.get(fmt, {})
+    atomic_write(path, lambda fh: fig.savefig(fh, dpi=DPI, format=fmt, **kw), binary=True)
     return path
 
 
