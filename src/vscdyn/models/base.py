@@ -71,7 +71,9 @@ The contract (the assembly in :mod:`vscdyn.sim.system` relies on each rule):
    line per action. When it returns any, the simulator treats the instant like an event: the
    action is logged in the results (``stats["events"]``), the algebraic variables are
    re-solved, and outputs after it are evaluated with the new parameters. The check is
-   sampled at the time step (a relay's sampling delay of at most one step).
+   sampled at the time step (a relay's sampling delay of at most one step). A model may add
+   :meth:`Model.discrete_idle` ``(z, gidx, pos)``: a cheap test, on the system's vector,
+   that :meth:`Model.discrete` would do nothing at this point (then it is not called).
 12. **Family.** ``family`` names the model's family, declared once in
    :mod:`vscdyn.models.families` (the variables, links and parameters every member shares, and
    the roles the engine reads: rotor angle, trip switch, machine provider). :func:`register`
@@ -323,6 +325,12 @@ class Model:
     def discrete(self, v: VarView, t: float) -> list[str]:
         """Rule 11: discrete logic after each step (optional); returns log lines."""
         return []
+
+    def discrete_idle(self, z: np.ndarray, gidx: np.ndarray, pos: dict[str, int]) -> bool:
+        """Rule 11 (optional): True only when :meth:`discrete` would change nothing and log
+        nothing at the system's point ``z`` (the model's variables ``z[gidx[pos[name]]]``);
+        False when it may act. Lets the simulator skip building the variable view."""
+        return False
 
     @classmethod
     def has_discrete(cls) -> bool:

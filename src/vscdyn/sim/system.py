@@ -522,7 +522,8 @@ class System:
             blocks = self._discrete_blocks = [b for b in self.blocks
                                               if type(b.model).has_discrete()]
         for b in blocks:
-            out += b.model.discrete(VarView(z[b.gidx], b.pos), t)  # (a fancy index: a copy)
+            if not b.model.discrete_idle(z, b.gidx, b.pos):
+                out += b.model.discrete(VarView(z[b.gidx], b.pos), t)  # (fancy index: a copy)
         return out
 
     def local_trajectory(self, b: Block, Z: np.ndarray) -> VarView:

@@ -115,7 +115,7 @@ from ...errors import InitializationError
 from ..base import NP_OPS, PY_OPS, InitContext, Model, Param, VarView, register
 from .base import group_records, normalise_options
 from .upfc_pf import upfc_power_flow
-from .upfc_protection import protect
+from .upfc_protection import idle, protect
 
 PI_STATES = ("xi_dsh", "xi_qsh", "xi_ds", "xi_qs")
 
@@ -533,6 +533,11 @@ class UPFC(Model):
         """Contract rule 11: the DC-link and over-current protection, after each step
         (:func:`.upfc_protection.protect`). Returns one line per action."""
         return protect(self, v, t)
+
+    def discrete_idle(self, z: np.ndarray, gidx: np.ndarray, pos: dict[str, int]) -> bool:
+        """Rule 11: no protection threshold reached and no restart timer running
+        (:func:`.upfc_protection.idle`): :meth:`discrete` would do nothing."""
+        return idle(self, z, gidx, pos)
 
     # ----------------------------------------------------------- construction
     @classmethod

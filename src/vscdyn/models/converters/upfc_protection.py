@@ -57,6 +57,49 @@ def protect(model: Any, v: Any, t: float) -> list[str]:
     return out
 
 
+#: relative margin below a current trip level within which :func:`idle` leaves the decision
+#: to :func:`protect` (its magnitudes are ``hypot``'s; the squares summed here differ from
+#: their squares by a few units in the last place)
+_TRIP_MARGIN = 1e-9
+#: the variables :func:`idle` reads
+_IDLE_VARS = ("vdc", "isr", "isi", "ishr", "ishi")
+
+
+def idle(model: Any, z: np.ndarray, gidx: np.ndarray, pos: dict[str, int]) -> bool:
+    """True when :func:`protect` would do nothing at the system's point ``z``: for every
+    instance, protection off, or both converters in service, ``V_dc`` inside both the bypass
+    and the blocking windows and both currents below their trip levels (by a margin, so that
+    a current at its trip level goes to :func:`protect`). The same comparisons as
+    :func:`protect` (a NaN threshold or value acts nowhere there and is not idle here unless
+    it is a window's bound, which never acts), on one gather of the five variables."""
+    p = model.p
+    cache = model.__dict__.get("_idle_rows")
+    if cache is None or cache[0] is not gidx:
+        cache = model._idle_rows = (gidx, gidx[[pos[n] for n in _IDLE_VARS]])
+    w = z[cache[1]]  # (5, n)
+    if model.n == 1:
+        if p.protection[0] == 0:
+            return True
+        if p.bypass[0] != 0 or p.block_sh[0] != 0:
+            return False
+        vdc, isr, isi, ishr, ishi = w[:, 0].tolist()
+        its, itsh = float(p.is_trip[0]), float(p.ish_trip[0])
+        return not (vdc < p.vdc_byp_lo[0] or vdc > p.vdc_byp_hi[0]
+                    or vdc < p.vdc_blk_lo[0] or vdc > p.vdc_blk_hi[0]) and (
+            its > 0 and isr * isr + isi * isi <= its * its * (1 - _TRIP_MARGIN)) and (
+            itsh > 0 and ishr * ishr + ishi * ishi <= itsh * itsh * (1 - _TRIP_MARGIN))
+    vdc, isr, isi, ishr, ishi = w
+    with np.errstate(invalid="ignore"):
+        quiet = ((p.bypass == 0) & (p.block_sh == 0)
+                 & ~((vdc < p.vdc_byp_lo) | (vdc > p.vdc_byp_hi)
+                     | (vdc < p.vdc_blk_lo) | (vdc > p.vdc_blk_hi))
+                 & (p.is_trip > 0) & (isr * isr + isi * isi
+                                      <= p.is_trip * p.is_trip * (1 - _TRIP_MARGIN))
+                 & (p.ish_trip > 0) & (ishr * ishr + ishi * ishi
+                                       <= p.ish_trip * p.ish_trip * (1 - _TRIP_MARGIN)))
+    return bool(np.all(quiet | (p.protection == 0)))
+
+
 #: from this many instances on, the instances to visit are selected by array operations
 #: (a fixed cost per model); below, the per-instance checks of the loop cost less
 VECTOR_MIN = 16
