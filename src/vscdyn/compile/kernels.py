@@ -191,7 +191,7 @@ def load_only():
 #: the kernels left to the background compiler (:func:`defer_uncached`), by function, with
 #: the calls that compile them: the models they belong to stay on the numpy path in this
 #: process and in the processes forked from it, for the whole job, whenever the background
-#: compiler finishes them
+#: compiler finishes them (the job removes its entries when it ends)
 DEFERRED: dict[str, tuple] = {}
 _DEFER = False
 

@@ -149,6 +149,7 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
     # and those it does not hold handed to background compilers: this job runs their models
     # on the numpy path (the first run after an install; see _warm)
     bg = None
+    deferred0 = set(kernels.DEFERRED)
     try:
         # one BLAS thread, as in the workers (this process runs the jobs itself with one)
         with _one_blas_thread():
@@ -163,6 +164,11 @@ def run_paper(out_dir: str | os.PathLike = "paper_out", progress: bool = True, *
         if bg is not None:  # interrupted or failed: nothing of the job outlives it
             bg.stop()
         raise
+    finally:
+        # the deferral holds for this job only: a later simulation in this process (a
+        # notebook, a test session) compiles or loads those kernels as any other
+        for k in set(kernels.DEFERRED) - deferred0:
+            del kernels.DEFERRED[k]
     if bg is not None:
         bg.detach()
     if progress:
