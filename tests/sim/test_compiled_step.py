@@ -141,3 +141,16 @@ def test_parameter_changed_in_place_by_discrete_logic(monkeypatch):
     rp, rc, codes = _both(monkeypatch, built, 4.0, [fault()], **kw)
     _same(rp, rc, 1e-9)
     assert np.max(np.abs(rp.Z - ref.Z)) > 1e-4  # the change acted
+
+
+def test_the_driver_is_cached_with_the_other_kernels():
+    """The driver's module is loaded from the kernel cache directory, so numba caches its
+    machine code there (``VSCDYN_CACHE_DIR``), not beside the package's sources."""
+    from pathlib import Path
+
+    pytest.importorskip("numba")
+    from vscdyn.compile import kernels, stepper
+
+    mod = stepper.kernel_module()
+    assert Path(mod.__file__).parent == kernels.cache_dir()
+    assert mod.OK == stepper.OK  # the same status codes as the package's module

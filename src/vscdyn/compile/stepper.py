@@ -22,6 +22,7 @@ general case, in Python) sets the held status, which the compiled step then uses
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 import warnings
 
@@ -44,14 +45,31 @@ def enabled() -> bool:
     return os.environ.get("VSCDYN_STEPPER", "").strip().lower() != "python"
 
 
+@functools.lru_cache(maxsize=1)
+def kernel_module():
+    """:mod:`.stepkernel` loaded from the kernel cache directory (as the generated kernels
+    are: :func:`.kernels.load`), so that numba caches the driver there, with every other
+    kernel, and not beside the package's sources (where an installation may not be
+    writable, and where emptying ``VSCDYN_CACHE_DIR`` would not reach it)."""
+    import hashlib
+    from pathlib import Path
+
+    from . import stepkernel
+
+    text = Path(stepkernel.__file__).read_text(encoding="utf-8")
+    rel = "from .stepstatus import"
+    if rel not in text:  # pragma: no cover - a guard for edits of stepkernel's imports
+        raise RuntimeError("stepkernel's import of stepstatus changed: update kernel_module")
+    text = text.replace(rel, "from vscdyn.compile.stepstatus import")
+    return kernels.load("stepkernel", hashlib.sha1(text.encode()).hexdigest()[:16], text)
+
+
 class StepLU:
     """The stepper's LU factors for the Python integrator (``solve`` as ``DenseLU``'s):
     ``a`` LAPACK's factors transposed (a C array), ``piv`` its 1-based interchanges."""
 
     def __init__(self, a: np.ndarray, piv: np.ndarray):
-        from .stepkernel import lu_solve
-
-        self.a, self.piv, self._solve = a, piv, lu_solve
+        self.a, self.piv, self._solve = a, piv, kernel_module().lu_solve
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         b = np.ascontiguousarray(b, dtype=float)
@@ -103,8 +121,7 @@ def _entry(args):
 
     from numba import typeof
 
-    from . import stepkernel
-
+    stepkernel = kernel_module()
     sig = tuple(typeof(a) for a in args)
     fn = _ENTRY.get(sig)
     if fn is not None:
@@ -181,9 +198,8 @@ class CompiledStepper:
 
     def __init__(self, sysm, integ):
         from ..sim.integrator import D_TRBDF2, GAMMA
-        from . import stepkernel as sk
 
-        self.sk = sk
+        sk = self.sk = kernel_module()
         self.sys = sysm
         self.ev = sysm.evaluator
         n = sysm.nz
