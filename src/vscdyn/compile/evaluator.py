@@ -116,7 +116,7 @@ class CompiledEvaluator:
         self._net_data: np.ndarray | None = None
         self._klu: linsolve.KLUPattern | None = None
         self._klu_for: _Pattern | None = None
-        #: the sparse LU: "klu" (kvxopt, symbolic analysis reused) or "superlu" (scipy)
+        #: the sparse LU: "klu" (symbolic analysis and pivots reused; linsolve) or "superlu"
         self.lu_kind = (os.environ.get("VSCDYN_LU", "").strip().lower()
                         or ("klu" if linsolve.klu_available() else "superlu"))
 
