@@ -9,7 +9,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from ..case.data import Case
-from ..compile import stepper as stepkernel
+from ..compile import stepstatus
 from ..compile.stepper import make as make_stepper
 from ..errors import CaseError, SimulationError
 from ..models.converters import device_class
@@ -252,13 +252,13 @@ def _run(built, sysm, net, events, tf, ctl, integrator, tol, sync_limit_deg, pro
                         stp = None
                 if stp is not None:
                     code, z_new = stp.step(z, t, h_try)
-                    if code == stepkernel.NONFINITE:
+                    if code == stepstatus.NONFINITE:
                         t = t_next
                         raise SimulationError(f"the solution became non-finite at t = {t:.6g} s")
-                    if code != stepkernel.OK:  # given back, state unchanged: the Python way
+                    if code != stepstatus.OK:  # given back, state unchanged: the Python way
                         stp.push(integ)
                         py_owns = True
-            if code == stepkernel.OK:
+            if code == stepstatus.OK:
                 z = z_new
                 t = t_next
                 k_step += 1
@@ -301,7 +301,7 @@ def _run(built, sysm, net, events, tf, ctl, integrator, tol, sync_limit_deg, pro
                 ts.append(t)
                 zs.append(z)
             if check_sync:
-                if code == stepkernel.OK and not acted:  # the extremes from the compiled step
+                if code == stepstatus.OK and not acted:  # the extremes from the compiled step
                     aux = stp.aux
                     spread = max(float(aux[0]), fa_max) - min(float(aux[1]), fa_min)
                 else:
