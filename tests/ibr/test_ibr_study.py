@@ -42,4 +42,10 @@ def test_ibr_study_cli_one_control(tmp_path):
     report = (out / "report.md").read_text()
     assert "| vsm_ef |" in report and "SCR" in report
     assert (out / "fig_frt.png").stat().st_size > 0 and (out / "fig_scr.png").exists()
-    assert (out / "frt_vsm_ef.csv").exists()
+    import vscdyn
+
+    back = vscdyn.read_results(out / "frt_vsm_ef.csv")  # with its sidecar: units, control
+    assert back.unit("ibr.4_1.p") == "MW" and back.unit("bus.4.v") == "pu"
+    side = json.loads((out / "frt_vsm_ef.json").read_text())
+    assert side["control"] == "vsm_ef" and side["study"] == "ibr"
+    assert back.t[0] == 0.0 and back.t[-1] > side["fault"]["t_off"]

@@ -105,3 +105,26 @@ def test_damping_scenarios_in_the_main_job(tmp_path):
     text = (tmp_path / "report.md").read_text()
     assert text.count("Beyond the paper: ") == 1
     assert text.index("Beyond the paper: ") < text.index("## Why (or why not)")
+
+
+def test_scenario_csv_is_a_self_describing_results_file(out):
+    """Each scenario's CSV has a sidecar (units, the run, the fault's log, the scenario) and
+    reads back as any ``vscdyn sim`` output."""
+    import vscdyn
+
+    d, m = out
+    back = vscdyn.read_results(d / "ef.csv")
+    side = json.loads((d / "ef.json").read_text())
+    assert side["scenario"] == "ef" and side["study"] == "paper3m"
+    assert side["status"] == m["scenarios"]["ef"]["status"] == "completed"
+    assert side["run"]["dt"] == 0.01 and side["run"]["tf"] == 3.0
+    assert side["event_log"] == ["t=1.0000s: fault on at bus 5",
+                                 "t=1.1500s: fault cleared at bus 5"]
+    assert back.unit("gen.G1.p") == "MW" and back.unit("t") == "s"
+    assert back.unit("line.L4.p") == "MW" and back.unit("upfc.U1.vdc") != ""
+    # the series the metrics were computed from (written to 10 significant digits)
+    lp = back["line.L4.p"]
+    assert lp[0] == pytest.approx(m["scenarios"]["ef"]["line_L4"]["p0_mw"], rel=1e-9)
+    later = lp[back.t > 1.15 + 1e-9]
+    assert np.ptp(later) == pytest.approx(
+        m["scenarios"]["ef"]["line_L4"]["p_range_mw_first_4s_after_clearing"], rel=1e-8)

@@ -30,10 +30,17 @@ def _scr(d: dict[str, Any]) -> str:
     return s + (f" ({d['note']})" if d.get("note") else "")
 
 
-def _csv(path: Path, series: dict[str, np.ndarray]) -> None:
-    names = list(series)
-    data = np.column_stack([series[n] for n in names])
-    np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.8g")
+def _csv(path: Path, series: dict[str, np.ndarray], control: str) -> None:
+    """One control's ride-through series as a results file with its sidecar (``.json``:
+    the unit of every column, the study, the control and the fault), written atomically."""
+    from vscdyn._version import __version__
+    from vscdyn.sim.results import write_columns
+    from vscdyn.units import units
+
+    cols = {n: np.asarray(v, dtype=float) for n, v in series.items()}
+    meta = {"vscdyn_version": __version__, "study": "ibr", "control": control,
+            "fault": {"bus": "8", "t_on": T_FAULT[0], "t_off": T_FAULT[1]}}
+    write_columns(path, cols, {n: units(n) for n in cols}, meta)
 
 
 def _figures(out: Path, results: dict[str, dict[str, Any]]) -> list[str]:
@@ -125,7 +132,7 @@ def _wins(results: dict[str, dict[str, Any]]) -> list[str]:
 def write_report(out: Path, results: dict[str, dict[str, Any]], wall_s: float
                  ) -> dict[str, Any]:
     for name, r in results.items():
-        _csv(out / f"frt_{name}.csv", r["series"])
+        _csv(out / f"frt_{name}.csv", r["series"], name)
     figs = _figures(out, results)
     metrics = {
         "controls": {n: {k: v for k, v in r.items() if k != "series"}

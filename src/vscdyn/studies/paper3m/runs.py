@@ -21,7 +21,8 @@ from vscdyn.compile import kernels
 from vscdyn.errors import SimulationError
 from vscdyn.jobs import JobResult, run_jobs
 from vscdyn.sim.build import Built
-from vscdyn.sim.results import atomic_write_text
+from vscdyn.sim.results import write_columns
+from vscdyn.units import units
 
 from .case import UPFC_LINE, UPFC_NAME
 from .damping_scenarios import DAMPING_SCENARIOS, build_case_with, build_damping_scenario
@@ -77,15 +78,16 @@ class RunSpec:
     label: str = ""
 
 
-def write_csv(path: str, series: dict[str, np.ndarray]) -> None:
-    cols = list(series)
-    data = np.column_stack([series[c] for c in cols])
-
-    def write(fh: Any) -> None:
-        fh.write(",".join(cols) + "\n")
-        np.savetxt(fh, data, delimiter=",", fmt="%.10g")
-
-    atomic_write_text(path, write)
+def write_csv(path: str, series: dict[str, np.ndarray], res: vscdyn.Results,
+              spec: RunSpec) -> None:
+    """The scenario's series as a results file (:func:`vscdyn.sim.results.write_columns`: the
+    time exact, the series to 10 significant digits) with its sidecar ``NAME.json``: the unit
+    of every column, the run (case, step, integrator, the fault and its log, status) and the
+    scenario, so that ``vscdyn plot`` and :func:`vscdyn.read_results` read it as any
+    ``vscdyn sim`` output."""
+    cols = {n: np.asarray(v, dtype=float) for n, v in series.items()}
+    meta = dict(res.metadata(), study="paper3m", scenario=spec.name, machines=spec.machines)
+    write_columns(path, cols, {n: units(n) for n in cols}, meta)
 
 
 def work(spec: RunSpec) -> dict[str, Any]:
@@ -97,7 +99,7 @@ def work(spec: RunSpec) -> dict[str, Any]:
     energy = system_energy(res)
     series.update(energy.series())  # system.w_kin, w_pot, w, w_path, w_state
     if spec.out is not None:
-        write_csv(os.path.join(spec.out, f"{spec.name}.csv"), series)
+        write_csv(os.path.join(spec.out, f"{spec.name}.csv"), series, res, spec)
     lp = series[f"line.{UPFC_LINE}.p"]
     t = series["t"]
     early = (t > T_OFF + 1e-9) & (t <= T_OFF + 4.0)
