@@ -69,9 +69,10 @@ def idle(model: Any, z: np.ndarray, gidx: np.ndarray, pos: dict[str, int]) -> bo
     """True when :func:`protect` would do nothing at the system's point ``z``: for every
     instance, protection off, or both converters in service, ``V_dc`` inside both the bypass
     and the blocking windows and both currents below their trip levels (by a margin, so that
-    a current at its trip level goes to :func:`protect`). The same comparisons as
-    :func:`protect` (a NaN threshold or value acts nowhere there and is not idle here unless
-    it is a window's bound, which never acts), on one gather of the five variables."""
+    a current at its trip level goes to :func:`protect`). The window tests are
+    :func:`protect`'s comparisons (false for a NaN, which acts nowhere there); a NaN current
+    or trip level is not idle here (:func:`protect` decides). One gather of the five
+    variables from the system's vector, no variable view."""
     p = model.p
     cache = model.__dict__.get("_idle_rows")
     if cache is None or cache[0] is not gidx:
