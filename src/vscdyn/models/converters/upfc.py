@@ -536,7 +536,11 @@ class UPFC(Model):
 
     def discrete_idle(self, z: np.ndarray, gidx: np.ndarray, pos: dict[str, int]) -> bool:
         """Rule 11: no protection threshold reached and no restart timer running
-        (:func:`.upfc_protection.idle`): :meth:`discrete` would do nothing."""
+        (:func:`.upfc_protection.idle`): :meth:`discrete` would do nothing. Only for the
+        protection as defined here: a class whose :meth:`discrete` is another (a subclass,
+        a test's replacement) is never idle."""
+        if type(self).discrete is not _PROTECTION:
+            return False
         return idle(self, z, gidx, pos)
 
     # ----------------------------------------------------------- construction
@@ -554,6 +558,10 @@ class UPFC(Model):
         return [cls(names, values, attrs, getattr(case, "source", None), **opts)
                 for opts, names, values, attrs in group_records(
                     cls.name, mine, ("bus", "node"), cls.default_options, drop=("line",))]
+
+
+#: the protection :meth:`UPFC.discrete_idle` tests for
+_PROTECTION = UPFC.discrete
 
 
 def _limit(u: Any, umax: Any, knee: Any, ops: Any) -> tuple[Any, Any]:
