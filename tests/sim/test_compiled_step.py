@@ -2,11 +2,12 @@
 
 The reference is the same built case simulated with ``VSCDYN_STEPPER=python`` (``_step``,
 ``TRBDF2.step`` and ``Newton.solve`` in Python, the same compiled residual and Jacobian
-kernels, LAPACK's dense LU). The two paths do the same operations in the same order except the
-LU (the stepper's own dense LU with partial pivoting against LAPACK's blocked one), so the
-trajectories agree to round-off and the work counters are the same; the steps the stepper
-gives back (a state near its limit, a crossing, a Newton failure) are done by the Python path
-from the same state.
+kernels, LAPACK's dense LU). The two paths do the same operations in the same order (the
+stepper factors with the same LAPACK ``getrf``; its triangular solves are its own, with fused
+multiply-adds, equal to ``getrs``'s to the bit up to 64 variables on this machine, to
+round-off above), so the trajectories agree to round-off and the work counters are the same;
+the steps the stepper gives back (a state near its limit, a crossing, a Newton failure) are
+done by the Python path from the same state.
 """
 
 from __future__ import annotations
@@ -110,8 +111,12 @@ def test_newton_failure_goes_to_the_halving_path(monkeypatch):
 
 
 def test_not_applicable_keeps_the_python_path(monkeypatch):
-    """Adaptive steps and the other integrators keep the Python step."""
+    """Adaptive steps and the other integrators keep the Python step (a fixed-step TR-BDF2
+    run of the same case takes the compiled one: the positive control)."""
     built = vscdyn.prepare(vscdyn.load_case("smib"))
+    stepper.LAST_CODES = None
+    vscdyn.simulate(built, 0.5, dt=0.01)
+    assert stepper.LAST_CODES is not None and stepper.LAST_CODES[0] > 0
     for kw in ({"adaptive": True}, {"integrator": "be"}):
         stepper.LAST_CODES = None
         vscdyn.simulate(built, 0.5, dt=0.01, **kw)
@@ -153,4 +158,30 @@ def test_the_driver_is_cached_with_the_other_kernels():
 
     mod = stepper.kernel_module()
     assert Path(mod.__file__).parent == kernels.cache_dir()
-    assert mod.OK == stepper.OK  # the same status codes as the package's module
+    assert Path(mod.__file__).read_text().count("from vscdyn.compile.stepstatus import") == 1
+
+
+def test_a_driver_that_cannot_be_built_leaves_the_python_step(monkeypatch, capsys):
+    """If the driver cannot be built (it uses numba internals a later numba may change), the
+    run takes the Python step, says so once, and gives the Python step's results."""
+    built = vscdyn.prepare(vscdyn.load_case("smib"))
+    ev = [vscdyn.Fault("1", 0.1, 0.15)]
+    monkeypatch.setenv("VSCDYN_STEPPER", "python")
+    ref = vscdyn.simulate(built, 0.5, ev, dt=0.01)
+    monkeypatch.delenv("VSCDYN_STEPPER")
+
+    def broken(*a, **k):
+        raise AttributeError("module 'numba.np.arrayobj' has no attribute 'make_array'")
+
+    from vscdyn.compile import kernels
+
+    monkeypatch.setattr(kernels, "_NOTES", set())  # (the note, and its flag, for this test)
+    monkeypatch.setenv("VSCDYN_NOTED_STEPPER", "")
+    monkeypatch.setattr(stepper, "_BROKEN", False)
+    monkeypatch.setattr(stepper, "_entry", broken)
+    stepper.LAST_CODES = None
+    res = vscdyn.simulate(built, 0.5, ev, dt=0.01)
+    assert stepper.LAST_CODES is None and stepper._BROKEN
+    assert "compiled integrator step is not available (AttributeError" in capsys.readouterr().err
+    assert np.array_equal(res.Z, ref.Z)
+    assert res.stats["steps"] == ref.stats["steps"]

@@ -156,12 +156,20 @@ def make(sysm, integ, adaptive: bool, z0: np.ndarray):
         ev.residual(z0, 0.0)  # at the point where the Python path's first call would be
     if ev.fallback or not ev.kernels:
         return None
-    global LAST_CODES
+    global LAST_CODES, _BROKEN
+    if _BROKEN:
+        return None
     try:
         stp = CompiledStepper(sysm, integ)
+        stp._fn = _entry(stp.arguments(z0, 0.0, 0.01, np.empty(z0.size)))
     except _NotApplicable:
         return None
-    stp._fn = _entry(stp.arguments(z0, 0.0, 0.01, np.empty(z0.size)))
+    except Exception as exc:  # noqa: BLE001 - numba internals the driver uses may change:
+        _BROKEN = True  # the Python step, said once
+        first = str(exc).splitlines()[0][:200] if str(exc) else ""
+        kernels.note_once("stepper", "the compiled integrator step is not available "
+                          f"({type(exc).__name__}: {first}); the Python step runs")
+        return None
     if stp._fn is None:
         return None
     integ.newton.dense = True  # (the steps given back: the stepper's kind of factors)
@@ -171,6 +179,8 @@ def make(sysm, integ, adaptive: bool, z0: np.ndarray):
 
 #: the status counts (:attr:`CompiledStepper.codes`) of the latest run that used the stepper
 LAST_CODES: list[int] | None = None
+#: set when the driver could not be built in this process (the Python step then runs)
+_BROKEN = False
 
 
 class _NotApplicable(Exception):
@@ -235,6 +245,9 @@ class CompiledStepper:
         """The argument arrays from the system's current parameters, network and limits
         (after an event, a discrete action, a network change)."""
         sysm, ev = self.sys, self.ev
+        if len(ev.kernels) != self.addrs.shape[0]:  # (never after make's first residual)
+            raise RuntimeError("compiled step: the evaluator's kernels changed after the "
+                               "stepper was made; its kernel addresses are stale")
         if sysm.J_net is not ev._net_csr:
             ev._net_update()
         pat = ev.pattern()
@@ -286,7 +299,8 @@ class CompiledStepper:
         else:
             _b, g, lo, hi, (nlo, nhi, blo, bhi) = nw
             self.held = np.zeros(g.size, dtype=np.bool_)
-            self.args_nw = (np.ascontiguousarray(g, dtype=np.int64), nlo, nhi, blo, bhi, lo, hi)
+            f64 = [np.ascontiguousarray(a, dtype=float) for a in (nlo, nhi, blo, bhi, lo, hi)]
+            self.args_nw = (np.ascontiguousarray(g, dtype=np.int64), *f64)
 
     def after_discrete(self) -> None:
         """After a discrete update that took no action: the parameters of the blocks with
@@ -305,6 +319,11 @@ class CompiledStepper:
         """``(status, z1)``: status OK and the accepted point (:attr:`aux` the extremes of
         its rotor angles), else the status (the step is to be done by the Python path; the
         state is as before)."""
+        # the entry point checks no argument (layout, type, size): the arrays are made
+        # here, as the compiled signature has them
+        z = np.ascontiguousarray(z, dtype=float)
+        if z.shape != (self.sys.nz,):
+            raise ValueError(f"the state has {z.shape} entries, the system {self.sys.nz}")
         out = np.empty(z.size)
         st = self._fn(z, t, h, self.args_sys, self.args_nw, self.co, self.fs, self.ist,
                       self.cnt, self.LU, self.piv, self.fnext, self.zdot, self.ints, self.tol,
@@ -320,7 +339,7 @@ class CompiledStepper:
         Python) given to the kernels; CROSSED gives the step back (``pin_crossings``' redo is
         the Python path's)."""
         sysm = self.sys
-        z0 = sysm.freeze_limits(z, t)
+        z0 = np.ascontiguousarray(sysm.freeze_limits(z, t), dtype=float)
         try:
             for b, view in self._held:
                 view[:] = b.frozen
