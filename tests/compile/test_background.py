@@ -65,3 +65,32 @@ def test_stop_ends_them(tmp_path, monkeypatch):
 
 def test_nothing_to_compile_starts_nothing(tmp_path):
     assert background.start([], tmp_path) is None
+
+
+def test_a_forked_worker_does_not_keep_a_compiler_alive(tmp_path):
+    """A process forked from the starter (a job pool's worker) closes its copy of the
+    compilers' pipes: when the starter stops a compiler, or goes, the compiler sees its pipe
+    close at once, not when the last worker exits."""
+    import os
+    import subprocess
+    import sys
+
+    if not hasattr(os, "fork"):
+        pytest.skip("no fork here")
+    # a stand-in compiler: it waits for its standard input to close
+    p = subprocess.Popen([sys.executable, "-c", "import sys; sys.stdin.buffer.read()"],
+                         stdin=subprocess.PIPE)
+    bg = background.Background([p], 1)
+    pid = os.fork()
+    if pid == 0:  # the "worker": holds on for 20 s
+        time.sleep(20.0)
+        os._exit(0)
+    try:
+        t0 = time.monotonic()
+        p.stdin.close()  # the starter's end closed (as when it ends)
+        p.wait(timeout=10.0)
+        assert time.monotonic() - t0 < 5.0  # not the worker's 20 s
+    finally:
+        os.kill(pid, 9)
+        os.waitpid(pid, 0)
+        bg._release()

@@ -68,28 +68,58 @@ def _write_manifest(calls: list[tuple], d: Path) -> Path:
     return Path(path)
 
 
+#: the compilers started by this process and not yet detached or stopped: a process forked
+#: from it (a job pool's worker) closes its copies of their pipes at once
+#: (:func:`_close_in_child`), so that the pipe closes when this process ends, not when the
+#: last of its workers does
+_LIVE: list[subprocess.Popen] = []
+
+
+def _close_in_child() -> None:
+    for p in _LIVE:
+        try:
+            p.stdin.close()
+        except (OSError, ValueError, AttributeError):
+            pass
+    _LIVE.clear()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_close_in_child)
+
+
 class Background:
     """The background compilers :func:`start` launched."""
 
     def __init__(self, procs: list[subprocess.Popen], n_kernels: int):
         self.procs = procs
         self.n_kernels = n_kernels
+        _LIVE.extend(procs)
+
+    def _release(self) -> None:
+        for p in self.procs:
+            if p in _LIVE:
+                _LIVE.remove(p)
 
     @property
     def pids(self) -> list[int]:
         return [p.pid for p in self.procs]
 
     def detach(self) -> None:
-        """Let them finish their kernels after this process ends (they exit when done)."""
+        """Let them finish their kernels after this process ends (they exit when done; a
+        daemon thread reaps each, so that a long-lived process keeps no zombie)."""
+        self._release()
         for p in self.procs:
             try:
                 p.stdin.write(b"detach\n")
                 p.stdin.close()
             except (OSError, ValueError):
                 pass
+            threading.Thread(target=p.wait, daemon=True, name="vscdyn-compiler-reaper").start()
 
     def stop(self) -> None:
         """End them now (kernels half compiled are lost; nothing half written is cached)."""
+        self._release()
         for p in self.procs:
             try:
                 p.stdin.close()
@@ -132,15 +162,25 @@ def start(calls: list[tuple], cache_dir: Path, processes: int = 2, step: bool = 
         load[k] += size(c)
     procs = []
     least = load.index(min(load))
+    manifest = None
     try:
         for k, part in enumerate(parts):
             manifest = _write_manifest(part, cache_dir)
+            # a session of their own: closing the terminal after the job (SIGHUP) does not
+            # end a detached compiler; the job's own interruption stops them (stop)
             procs.append(subprocess.Popen(
                 [sys.executable, "-m", "vscdyn.compile.background", str(manifest),
                  *(["--step"] if step and k == least else [])],
                 stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                env={**os.environ, ENV: "0"}))
+                env={**os.environ, ENV: "0"}, start_new_session=os.name == "posix"))
+            manifest = None  # (the compiler deletes it)
     except OSError:
+        if manifest is not None:  # written, but no compiler to read it
+            for f in (manifest, manifest.with_suffix(".npz")):
+                try:
+                    f.unlink()
+                except OSError:
+                    pass
         Background(procs, 0).stop()
         return None
     return Background(procs, len(calls))
