@@ -128,3 +128,24 @@ def test_kvxopt_binding_is_the_fallback(monkeypatch, capsys):
     err = capsys.readouterr().err
     assert err.count("cannot be called directly") == 1, err
     assert klu_ctypes.load() is None and "no libklu" in klu_ctypes.why_not()
+
+
+def test_arrays_handed_to_klu_are_checked():
+    """KLU reads the values and the right-hand side through raw pointers: too few values, an
+    integer array or a short right-hand side is refused before the call (it would read past
+    the buffer, or reinterpret the bits)."""
+    A = _matrix(50, 3)
+    pat = linsolve.KLUPattern(50, A.indices, A.indptr)
+    sym = pat._sym
+    with pytest.raises(ValueError, match=f"{A.nnz} entries"):
+        klu_ctypes.Numeric(sym, A.data[:-1].copy())
+    with pytest.raises(ValueError, match="float64"):
+        klu_ctypes.Numeric(sym, A.data.astype(np.int64))
+    num = klu_ctypes.Numeric(sym, np.ascontiguousarray(A.data))
+    with pytest.raises(ValueError, match="length 50"):
+        num.solve_inplace(np.zeros(49))
+    with pytest.raises(ValueError, match="entries"):
+        num.refactor(A.data[:10].copy())
+    b = np.ones(50)
+    num.solve_inplace(b)  # the right arrays still work
+    assert np.allclose(A @ b, 1.0)

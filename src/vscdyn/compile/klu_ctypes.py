@@ -263,12 +263,24 @@ class Symbolic:
                 pass
 
 
+def _check_values(sym: Symbolic, Ax: np.ndarray) -> None:
+    """The values handed to KLU by pointer: contiguous float64, one per entry of the
+    pattern (KLU reads ``Ap[n]`` of them)."""
+    if Ax.dtype != np.float64 or not Ax.flags.c_contiguous or Ax.ndim != 1 \
+            or Ax.size != int(sym.Ap[-1]):
+        raise ValueError(f"KLU: the matrix values must be a contiguous float64 vector of "
+                         f"{int(sym.Ap[-1])} entries (the pattern's), got {Ax.dtype} "
+                         f"{Ax.shape}")
+
+
 class Numeric:
     """One set of KLU factors on a :class:`Symbolic` (``klu_factor``; ``refactor`` reuses
     its pivot sequence)."""
 
     def __init__(self, sym: Symbolic, Ax: np.ndarray):
         self.sym = sym
+        self.ptr = None
+        _check_values(sym, Ax)
         self.ptr = sym.lib.klu_factor(_ptr(sym.Ap), _ptr(sym.Ai), _ptr(Ax), sym.ptr, sym._cp)
         if not self.ptr:
             st = sym.common.status
@@ -280,6 +292,7 @@ class Numeric:
         """New values on the same pivot sequence; False when a pivot is exactly zero (the
         factors are then invalid: factor afresh)."""
         s = self.sym
+        _check_values(s, Ax)
         return bool(s.lib.klu_refactor(_ptr(s.Ap), _ptr(s.Ai), _ptr(Ax), s.ptr, self.ptr,
                                        s._cp))
 
@@ -287,6 +300,7 @@ class Numeric:
         """KLU's reciprocal pivot growth ``min_j max|C(:, j)| / max|U(:, j)|`` (1 at best;
         small when the pivots have let the entries of U grow)."""
         s = self.sym
+        _check_values(s, Ax)
         if not s.lib.klu_rgrowth(_ptr(s.Ap), _ptr(s.Ai), _ptr(Ax), s.ptr, self.ptr, s._cp):
             return 0.0
         return s.common.rgrowth
@@ -299,6 +313,10 @@ class Numeric:
     def solve_inplace(self, b: np.ndarray) -> None:
         """``b <- A^{-1} b`` (``b`` contiguous float64 of length n)."""
         s = self.sym
+        if b.dtype != np.float64 or not b.flags.c_contiguous or b.shape != (s.n,) \
+                or not b.flags.writeable:
+            raise ValueError(f"klu_solve: the right-hand side must be a writable contiguous "
+                             f"float64 vector of length {s.n}, got {b.dtype} {b.shape}")
         if not s.lib.klu_solve(s.ptr, self.ptr, s.n, 1, _ptr(b), s._cp):
             raise RuntimeError(f"klu_solve failed (status {s.common.status})")
 

@@ -129,15 +129,17 @@ class KLUPattern:
         free = self._free.get(kind)
         num = free.pop() if free else None
         if num is not None and self.refactor:
-            if num.refactor(Ax) and num.rgrowth(Ax) >= RGROWTH_RATIO * self._rg_ref[kind]:
+            ref = self._rg_ref.get(kind)  # (None: the fresh factors' growth unknown)
+            if ref is not None and num.refactor(Ax) and num.rgrowth(Ax) >= RGROWTH_RATIO * ref:
                 self.counts["refactor"] += 1
                 return KLUFactor(self, num, kind)
             self.counts["rejected"] += 1
         del num  # (freed: the factorisation below makes new factors)
         num = klu_ctypes.Numeric(self._sym, Ax)
         self.counts["factor"] += 1
-        if self.refactor:
-            self._rg_ref[kind] = num.rgrowth(Ax)
+        if self.refactor:  # the reference growth; none (no refactorisation) if KLU gives none
+            rg = num.rgrowth(Ax)
+            self._rg_ref[kind] = rg if rg > 0.0 else None
         return KLUFactor(self, num, kind)
 
     def _release(self, num, kind: str) -> None:
