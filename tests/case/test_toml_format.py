@@ -251,3 +251,12 @@ def test_cli_convert_keeps_the_events(tmp_path, capsys):
                  "-o", str(out)]) == 0
     assert load_case(out).options["events"] == load_case(
         DATA / "andes" / "kundur" / "kundur_full.json").options["events"]
+
+
+def test_an_event_that_cannot_be_read_back_is_not_written():
+    from vscdyn.sim.events import Fault
+
+    case = load_case("wscc9")
+    case.options = {"events": [Fault("7", float("inf"))]}
+    with pytest.raises(CaseError, match="t_on = inf is not finite"):
+        dumps_toml(case)

@@ -42,6 +42,20 @@ def _fields(cls: type) -> dict[str, dataclasses.Field]:
     return {f.name: f for f in dataclasses.fields(cls)}
 
 
+def _kinds(cls: type) -> dict[str, str]:
+    """``"name"`` or ``"number"`` for each field of an event class, from its type hints
+    (``str`` and ``float``, optionally ``| None``)."""
+    import typing
+
+    out = {}
+    for name, hint in typing.get_type_hints(cls).items():
+        if name not in {f.name for f in dataclasses.fields(cls)}:
+            continue
+        args = set(typing.get_args(hint)) - {type(None)} or {hint}
+        out[name] = "name" if args == {str} else "number" if args <= {float, int} else "other"
+    return out
+
+
 def read_events(items: list, err) -> list:
     """The events of the ``[[event]]`` array ``items``; ``err(k, msg, key)`` makes the
     CaseError of table ``k`` (0-based) pointing at ``key``'s line."""
@@ -55,13 +69,14 @@ def read_events(items: list, err) -> list:
             raise err(k, f"'type' must be one of {', '.join(types)}, got {kind!r}", "type")
         cls = types[kind]
         fields = _fields(cls)
+        kinds = _kinds(cls)
         kw: dict[str, Any] = {}
         for key, value in raw.items():
             if key == "type":
                 continue
             if key not in fields:
                 raise err(k, f"{kind}: unknown key {key!r}; its keys: {', '.join(fields)}", key)
-            kw[key] = _value(err, k, kind, key, value, str(fields[key].type))
+            kw[key] = _value(err, k, kind, key, value, kinds[key])
         missing = [n for n, f in fields.items() if n not in kw
                    and f.default is dataclasses.MISSING]
         if missing:
@@ -77,11 +92,11 @@ def _value(err, k: int, kind: str, key: str, value: Any, t: str) -> Any:
     def bad(expected: str) -> CaseError:
         return err(k, f"{kind}: key {key!r} must be {expected}, got {value!r}", key)
 
-    if t.startswith("str"):  # a name: bus, branch, generator, load, or a parameter address
+    if t == "name":  # a name: bus, branch, generator, load, or a parameter address
         if isinstance(value, bool) or not isinstance(value, (str, int)):
             raise bad("a name (a string, or an integer bus or element number)")
         return str(value)
-    if t.startswith("float"):
+    if t == "number":
         if isinstance(value, bool) or not isinstance(value, (int, float)) \
                 or not math.isfinite(value):
             raise bad("a finite number")
@@ -103,5 +118,8 @@ def write_events(events: list, value) -> list[str]:
             v = getattr(ev, f.name)
             if v is None or (f.default is not dataclasses.MISSING and v == f.default):
                 continue
+            if isinstance(v, float) and not math.isfinite(v):  # (the reader refuses it)
+                raise CaseError(f"cannot write event #{k + 1} ({ev!r}): {f.name} = {v} is "
+                                "not finite")
             out.append(f"{f.name} = {value(v, f'event #{k + 1}: {f.name}')}")
     return out

@@ -85,7 +85,8 @@ def cache_dir() -> Path:
         xdg = os.environ.get("XDG_CACHE_HOME")
         base = Path(xdg) if xdg else Path.home() / ".cache"
         cands = [base / "vscdyn" / "kernels"]
-    cands.append(Path(tempfile.gettempdir()) / f"vscdyn-kernels-{os.getuid()}")
+    uid = os.getuid() if hasattr(os, "getuid") else os.environ.get("USERNAME", "user")
+    cands.append(Path(tempfile.gettempdir()) / f"vscdyn-kernels-{uid}")  # (no getuid: Windows)
     for d in cands:
         try:
             d.mkdir(parents=True, exist_ok=True)
