@@ -61,7 +61,7 @@ def main(argv: list[str] | None = None) -> int:
         return (resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime
                 + resource.getrusage(resource.RUSAGE_SELF).ru_utime)
 
-    from vscdyn.jobs._local import start_method
+    from vscdyn.jobs import start_method
 
     forked = start_method() == "fork"
     load0 = os.getloadavg()

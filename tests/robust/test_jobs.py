@@ -88,16 +88,24 @@ def test_on_result_may_queue_follow_up_jobs(kw):
 
 
 def test_workers_start_from_this_process_unless_it_runs_threads(monkeypatch):
+    import os
     import sys
     import threading
 
-    from vscdyn.jobs._local import start_method
+    from vscdyn.jobs import start_method
 
     if not sys.platform.startswith("linux"):
         pytest.skip("forked from this process on Linux only")
     monkeypatch.delenv("VSCDYN_START_METHOD", raising=False)
-    # (a thread left running by an earlier test, a tqdm monitor for one, counts too)
-    assert start_method() == ("fork" if threading.active_count() == 1 else "forkserver")
+    # a fresh single-threaded process forks its workers (this test process may hold threads
+    # left by earlier tests: a tqdm monitor, a reaper of detached compilers)
+    import subprocess
+
+    env = {k: v for k, v in os.environ.items() if k != "VSCDYN_START_METHOD"}
+    out = subprocess.run([sys.executable, "-c", "from vscdyn.jobs import start_method; "
+                          "print(start_method())"], capture_output=True, text=True, env=env,
+                         timeout=60)
+    assert out.stdout.strip() == "fork", out.stderr
     stop = threading.Event()
     t = threading.Thread(target=stop.wait)
     t.start()

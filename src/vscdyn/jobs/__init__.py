@@ -37,6 +37,7 @@ example to flush results to disk incrementally.
 from __future__ import annotations
 
 from ._core import JobResult, default_workers, run_jobs
+from ._local import start_method
 from ._signals import terminate_on_sigterm
 
-__all__ = ["JobResult", "default_workers", "run_jobs", "terminate_on_sigterm"]
+__all__ = ["JobResult", "default_workers", "run_jobs", "start_method", "terminate_on_sigterm"]

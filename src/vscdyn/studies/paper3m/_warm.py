@@ -53,13 +53,25 @@ def warm(machines: str | None = None, defer: bool = False) -> background.Backgro
     with kernels.defer_uncached() if defer else kernels.load_only():
         for name in WARM:
             build_any(name, machines)
-    new = [c for k, c in kernels.DEFERRED.items() if k not in before]
-    return background.start(new, kernels.cache_dir(), step=True) if new else None
+    new = {k: c for k, c in kernels.DEFERRED.items() if k not in before}
+    if not new:
+        return None
+    # a later job in this process warms up again while those kernels may still be compiling
+    # (it defers them again instead of waiting for the low-priority compilers' locks)
+    _DONE.discard(machines)
+    bg = background.start(list(new.values()), kernels.cache_dir(), step=True)
+    if bg is None:  # no compiler could start: the job compiles them itself (and says so)
+        for k in new:
+            kernels.DEFERRED.pop(k, None)
+    return bg
 
 
 def figures() -> None:
-    """matplotlib's pyplot on the Agg backend, imported for the figure jobs."""
-    from vscdyn.plot import style
-
-    style.batch()
-    style.pyplot()
+    """matplotlib's figure, axes and Agg modules imported for the figure jobs (most of
+    pyplot's import time), without pyplot and without choosing a backend: this may be the
+    caller's own process (workers forked from it), whose backend is its own; each figure job
+    chooses Agg in its worker (``plot.style.batch``)."""
+    import matplotlib.axes  # noqa: F401
+    import matplotlib.backends.backend_agg  # noqa: F401
+    import matplotlib.figure  # noqa: F401
+    import matplotlib.ticker  # noqa: F401

@@ -181,8 +181,7 @@ def _warm_up(machines: str, workers: int | None, n_jobs: int) -> Any:
     it (with deferral of the kernels not cached, unless switched off); its background
     compilers, or None."""
     from vscdyn.compile import background
-    from vscdyn.jobs import default_workers
-    from vscdyn.jobs._local import start_method
+    from vscdyn.jobs import default_workers, start_method
 
     from . import _warm
 
