@@ -94,3 +94,20 @@ def test_a_forked_worker_does_not_keep_a_compiler_alive(tmp_path):
         os.kill(pid, 9)
         os.waitpid(pid, 0)
         bg._release()
+
+
+def test_compilers_stay_in_the_callers_session(tmp_path, monkeypatch):
+    """The compilers run in the job's session: with the kernel's autogroup scheduling (one
+    group per session), a session of their own would take half the CPU from the job however
+    low their priority (a first run then took 25 s instead of 10)."""
+    import os
+
+    if not hasattr(os, "getsid"):
+        pytest.skip("no sessions here")
+    fn = _tiny(tmp_path, monkeypatch, "bgsession")
+    bg = background.start([(fn, 1.5)], tmp_path, processes=1)
+    assert bg is not None
+    try:
+        assert [os.getsid(pid) for pid in bg.pids] == [os.getsid(0)]
+    finally:
+        bg.stop()

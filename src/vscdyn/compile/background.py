@@ -24,6 +24,7 @@ from __future__ import annotations
 import importlib.util
 import json
 import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -166,13 +167,14 @@ def start(calls: list[tuple], cache_dir: Path, processes: int = 2, step: bool = 
     try:
         for k, part in enumerate(parts):
             manifest = _write_manifest(part, cache_dir)
-            # a session of their own: closing the terminal after the job (SIGHUP) does not
-            # end a detached compiler; the job's own interruption stops them (stop)
+            # in the caller's session: with the kernel's autogroup scheduling (per session)
+            # a session of their own would get a fair share of the CPU whatever their nice
+            # value; a detached compiler ignores SIGHUP instead (main)
             procs.append(subprocess.Popen(
                 [sys.executable, "-m", "vscdyn.compile.background", str(manifest),
                  *(["--step"] if step and k == least else [])],
                 stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                env={**os.environ, ENV: "0"}, start_new_session=os.name == "posix"))
+                env={**os.environ, ENV: "0"}))
             manifest = None  # (the compiler deletes it)
     except OSError:
         if manifest is not None:  # written, but no compiler to read it
@@ -217,6 +219,8 @@ def main(argv: list[str]) -> int:
         os.nice(19)
     except (AttributeError, OSError):  # pragma: no cover - not POSIX
         pass
+    if hasattr(signal, "SIGHUP"):  # the terminal closed after the job: finish (once detached)
+        signal.signal(signal.SIGHUP, signal.SIG_IGN)
     threading.Thread(target=_watch_stdin, daemon=True, name="vscdyn-starter-watch").start()
     from . import kernels
 
