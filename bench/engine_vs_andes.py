@@ -6,7 +6,8 @@
 ANDES runs in its own virtual environment (it is GPL and never imported by vscdyn): set
 ``ANDES_PYTHON`` to its interpreter (default /work/venvs/andes/bin/python; create one with
 ``python -m venv venv-andes && venv-andes/bin/pip install andes``). Both sides time only the
-time-domain run, after parsing, power flow and initialisation; each side's best of ``--repeat``.
+time-domain run, after parsing, power flow and initialisation; each side's best of ``--repeat``
+(3 by default, as the issue's protocol: best of 3 after a warm-up).
 It prints one row per case: both wall times, the ratio ANDES / vscdyn and vscdyn's work counters,
 plus a profile summary of vscdyn's run on the first case (``--profile``).
 
@@ -127,7 +128,8 @@ def main(argv=None) -> int:
                     "gbnetwork")
     ap.add_argument("--tf", type=float, default=20.0)
     ap.add_argument("--tstep", type=float, default=1 / 120)
-    ap.add_argument("--repeat", type=int, default=1)
+    ap.add_argument("--repeat", type=int, default=3,
+                    help="best of this many timed runs per tool, after a warm-up (default 3)")
     ap.add_argument("--profile", action="store_true")
     ap.add_argument("--json", help="also write the rows to this file")
     ap.add_argument("--numpy-hugepage", action="store_true",
