@@ -7,7 +7,7 @@ ANDES runs in its own virtual environment (it is GPL and never imported by vscdy
 ``ANDES_PYTHON`` to its interpreter (default /work/venvs/andes/bin/python; create one with
 ``python -m venv venv-andes && venv-andes/bin/pip install andes``). Both sides time only the
 time-domain run, after parsing, power flow and initialisation; each side's best of ``--repeat``
-(3 by default, as the issue's protocol: best of 3 after a warm-up).
+(3 by default: the best of three after a warm-up).
 It prints one row per case: both wall times, the ratio ANDES / vscdyn and vscdyn's work counters,
 plus a profile summary of vscdyn's run on the first case (``--profile``).
 
