@@ -63,12 +63,15 @@ def read_events(rd: Any) -> list:
             else:
                 raise rd.err(r, f"a toggle of {model} {dev!r} is not supported (vscdyn "
                                 "switches lines, machines and PQ loads)")
-    for br, times in toggles.items():
+    def at_most_two(what: str, name: str, times: list[float], actions: str) -> None:
         times.sort()
         if len(times) > 2:
             raise rd.err(rd.sheets.get("Toggle", rd.sheets.get("Toggler"))[0],
-                         f"line {br!r} is toggled {len(times)} times; vscdyn supports an "
-                         "opening and one reclosing")
+                         f"{what} {name!r} is toggled {len(times)} times; vscdyn supports "
+                         f"{actions}")
+
+    for br, times in toggles.items():
+        at_most_two("line", br, times, "an opening and one reclosing")
         out.append(LineTrip(br, times[0], times[1] if len(times) > 1 else None))
     for dev, times in motor_toggles.items():
         on = rd.motors[dev]
@@ -76,11 +79,7 @@ def read_events(rd: Any) -> list:
             on = not on
             out.append(SetpointStep(f"load.{dev}.u", t, value=1.0 if on else 0.0))
     for ld, times in load_toggles.items():
-        times.sort()
-        if len(times) > 2:
-            raise rd.err(rd.sheets.get("Toggle", rd.sheets.get("Toggler"))[0],
-                         f"load {ld!r} is toggled {len(times)} times; vscdyn supports a "
-                         "disconnection and one reconnection")
+        at_most_two("load", ld, times, "a disconnection and one reconnection")
         load = next(x for x in c.loads if x.name == ld)
         if not load.status:
             # a load out of service that a toggle connects: ANDES's PQ becomes the impedance

@@ -4,6 +4,8 @@ against central differences of the numpy residual, at a perturbed point of a bui
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -77,3 +79,13 @@ def check_paths(built, names, seed: int) -> set[str]:
             check_block(sysm, ev, j, z)
             seen.add(b.model.name)
     return seen
+
+
+def quiet_run(case, tf, events=(), dt=0.01):
+    """``vscdyn.simulate`` at a fixed step with the readers' and the run's warnings silenced
+    (the cases here are ANDES files with models vscdyn notes on reading)."""
+    import vscdyn
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return vscdyn.simulate(case, tf, list(events), dt=dt)

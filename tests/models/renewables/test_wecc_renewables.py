@@ -24,7 +24,7 @@ from vscdyn.errors import CaseError
 from vscdyn.models import MODEL_REGISTRY
 from vscdyn.sim.events import Fault, SetpointStep
 
-from .paths import check_paths
+from .paths import check_paths, quiet_run
 
 ROOT = Path(__file__).resolve().parents[3]
 DERIVED = ROOT / "tests" / "data" / "andes_derived"
@@ -46,10 +46,7 @@ def _case(name: str, **params):
     return c
 
 
-def _sim(case, tf, events=(), dt=0.01):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return vscdyn.simulate(case, tf, list(events), dt=dt)
+_sim = quiet_run
 
 
 @pytest.mark.parametrize("name", ["regca1", "reeca1", "reecb1", "repca1"])

@@ -23,7 +23,7 @@ import vscdyn
 from vscdyn.errors import CaseError, InitializationError
 from vscdyn.sim.events import SetpointStep
 
-from .paths import check_paths
+from .paths import check_paths, quiet_run
 
 ROOT = Path(__file__).resolve().parents[3]
 ANDES = ROOT / "tests" / "data" / "andes"
@@ -47,10 +47,7 @@ def _case(path: str, andes: float | None = None, **params):
     return c
 
 
-def _sim(case, tf, events=(), dt=0.01):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return vscdyn.simulate(case, tf, list(events), dt=dt)
+_sim = quiet_run
 
 
 def _drift(res, before=None):
