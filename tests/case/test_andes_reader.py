@@ -144,6 +144,10 @@ def test_governor_on_its_own_base():
     (lambda d: d["Toggler"][0].update(dev="Line_99"),
      r"sheet 'Toggler', row 1: dev = 'Line_99' names no Line"),
     (lambda d: d.update(Bus={"idx": 1}), r"key 'Bus': expected a list of records"),
+    # a line opened and reclosed more than once
+    (lambda d: d["Toggler"].extend(
+        [dict(d["Toggler"][0], idx=k, name=f"Toggler_{k}", t=1.0 + k) for k in (2, 3)]),
+     r"line 'Line_8' is toggled 3 times; vscdyn supports an opening and one reclosing"),
     # a boolean is not read as 1 or 0 (only the status u and the ...flag switches may be)
     (lambda d: d["GENROU"][0].update(M=True),
      r"sheet 'GENROU', row 1: parameter M = True is a boolean, not a number"),
