@@ -7,29 +7,20 @@ from typing import Any
 
 import numpy as np
 
-from vscdyn.plot import style
+from vscdyn.plot import batch, style
 
 from .figures import _save
 from .settings import GENERATORS
 
 
-def _pyplot() -> Any:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def tuning_figure(tun: dict[str, Any], path: str) -> str:
     """Damping ratio of the G1 and G2 modes (eigenvalues) and the first negative swings of
     G1 and G2 (simulation) against the TEF gain; the chosen gain marked."""
-    plt = _pyplot()
     g = [e["gain"] for e in tun["eigen"]]
     shunt = tun.get("controller") == "TEFSH"
     xlabel = "K_v (1/s), TEF beside it" if shunt else "K_p (pu power per rad/s)"
-    fig, ax = plt.subplots(1, 2, figsize=(10, 3.8))
+    fig, axes = batch.figure(1, 2, figsize=(10, 3.8))
+    ax = axes[0]
     for gen, st in (("G1", "o-"), ("G2", "s--")):
         ax[0].plot(g, [e["modes"][gen]["damping_ratio"] for e in tun["eigen"]], st,
                    label=f"{gen} mode")
@@ -53,7 +44,7 @@ def tuning_figure(tun: dict[str, Any], path: str) -> str:
                  f"machines), chosen {'K_v' if shunt else 'K_p'} = {tun['chosen']:.3g}")
     style.fixed_layout(fig, top=0.45)
     _save(fig, path)
-    plt.close(fig)
+    batch.release(fig)
     return path
 
 
@@ -72,9 +63,9 @@ def trace_figures(out: str, series: dict[str, dict[str, np.ndarray]]) -> None:
 
 def trace_figure(out: str, fname: str, series: dict[str, dict[str, np.ndarray]]) -> None:
     """One figure of :data:`TRACE_FIGURES` (see :func:`trace_figures`)."""
-    plt = _pyplot()
     if fname == "fig_damping_p.png":
-        fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+        fig, axes = batch.figure(2, 1, figsize=(9, 6), sharex=True)
+        ax = axes[:, 0]
         for n, s in series.items():
             for a, g in zip(ax, GENERATORS, strict=True):
                 if f"gen.{g}.p" in s:
@@ -86,7 +77,8 @@ def trace_figure(out: str, fname: str, series: dict[str, dict[str, np.ndarray]])
         ax[1].set_xlabel("t (s)")
         style.fixed_layout(fig, top=0.15, hspace=0.2)
     else:
-        fig, a = plt.subplots(figsize=(9, 3.5))
+        fig, axes = batch.figure(1, 1, figsize=(9, 3.5))
+        a = axes[0, 0]
         for n, s in series.items():
             if "system.w_state" in s:
                 a.semilogy(s["t"], np.maximum(np.abs(s["system.w_state"]), 1e-6), lw=0.9,
@@ -97,4 +89,4 @@ def trace_figure(out: str, fname: str, series: dict[str, dict[str, np.ndarray]])
         a.legend(fontsize=8)
         style.fixed_layout(fig, top=0.15)
     _save(fig, os.path.join(out, fname))
-    plt.close(fig)
+    batch.release(fig)

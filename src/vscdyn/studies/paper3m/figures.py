@@ -15,7 +15,7 @@ import os
 
 import numpy as np
 
-from vscdyn.plot import plot_compare, style
+from vscdyn.plot import batch, plot_compare, style
 from vscdyn.units import axis_label
 
 from .case import UPFC_NAME
@@ -84,18 +84,17 @@ def figure_runs(series: dict[str, dict[str, np.ndarray]]) -> list[tuple[str, tup
 
 def draw_figure(out_dir: str, fname: str, series: dict[str, dict[str, np.ndarray]]) -> None:
     """Write one figure of :func:`figure_runs` from the series of the runs it shows."""
-    style.batch()
     paper = {f[0]: f for f in PAPER_FIGURES}
     if fname in paper:
         _f, key, names, ylabel, title = paper[fname]
-        fig, axes = style.figure(1)
+        fig, axes = batch.figure(1)
         ax = axes[0, 0]
         _compare(ax, series, key, names, ylabel)
         style.finish(ax, xlabel="time (s)", title=title, legend=False)
     else:
         keys, what = next((q, w) for f, q, w in UPFC_FIGURES if f == fname)
         upfc_names = tuple(n for n in UPFC_RUNS if n in series)
-        fig, axes = style.figure(len(keys))
+        fig, axes = batch.figure(len(keys))
         for k, (ax, q) in enumerate(zip(axes[:, 0], keys, strict=True)):
             _compare(ax, series, U + q, upfc_names, f"{q} ({axis_label([U + q]).split('(')[-1]}",
                      legend=k == 0)
@@ -105,7 +104,7 @@ def draw_figure(out_dir: str, fname: str, series: dict[str, dict[str, np.ndarray
         axes[0, 0].set_title(f"UPFC {UPFC_NAME}: {what}", fontsize=style.TITLE_FONTSIZE)
     style.fixed_layout(fig)
     _save(fig, os.path.join(out_dir, fname))
-    style.close(fig)
+    batch.release(fig)
 
 
 def make_figures(out_dir: str, series: dict[str, dict[str, np.ndarray]]) -> list[str]:
