@@ -117,6 +117,7 @@ def test_paper_figures_units_one_legend_visible_curves(tmp_path, monkeypatch):
     monkeypatch.setattr(style, "save", lambda fig, path, **kw: saved.setdefault(
         str(path).rsplit("/", 1)[-1], fig) and real_save(fig, path, **kw))
     monkeypatch.setattr(style, "close", lambda fig: None)
+    monkeypatch.setattr(figures.batch, "release", lambda fig: None)  # keep each figure
     names = figures.make_figures(str(tmp_path), runs)
     assert names == list(saved) and all((tmp_path / n).exists() for n in names)
     ax = saved["fig5.png"].axes[0]

@@ -21,6 +21,7 @@ from . import style
 
 _POOL: dict[tuple, Any] = {}
 _LOCK = threading.Lock()
+_SUBPLOT_PARAMS = ("left", "right", "bottom", "top", "wspace", "hspace")
 #: figures made since the process started (new ones, not reused)
 made = 0
 
@@ -99,10 +100,16 @@ def _reset(fig) -> None:
             if axis.get_scale() != "linear":
                 scale("linear")
         ax.dataLim.set_points(Bbox.null().get_points())
+        # the limits of a new axes: lines partly in axes coordinates (axvline) pass through
+        # them on their way to the data limits
+        ax.viewLim.set_points(Bbox.unit().get_points())
         ax.ignore_existing_data_limits = True
         ax.set_autoscale_on(True)
         ax._request_autoscale_view()
         ax.set_aspect("auto")
+    # the panels where a new figure has them until it is laid out: they too take part in
+    # the data limits of lines in axes coordinates
+    fig.subplots_adjust(**{k: rcParams[f"figure.subplot.{k}"] for k in _SUBPLOT_PARAMS})
     for text in list(fig.texts):
         text.remove()
     fig._suptitle = None
