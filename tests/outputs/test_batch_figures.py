@@ -94,6 +94,7 @@ def test_scale_title_legend_do_not_leak(tmp_path, first_log):
         if n == "log.png":
             a.plot(t, 1e-3 * np.exp(-9 * t), label="decay")
             a.set_yscale("symlog", linthresh=1e-6)
+            style.plain_log_labels(a.yaxis)
             a.set_title("left", loc="left")
             a.legend()
             b.plot(t, -t)

@@ -118,3 +118,35 @@ def save(fig, path: str | os.PathLike, tight: bool = True) -> str:
 
 def close(fig) -> None:
     pyplot().close(fig)
+
+
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def plain_log_labels(axis) -> None:
+    """Decade labels of a log or symlog axis (``axis``: ``ax.yaxis``, after its scale is set)
+    written as plain text, ``10⁻⁶``, instead of mathtext's ``$10^{-6}$``: the same labels,
+    without parsing each one (pyparsing) in every new figure. Labels of other forms (between
+    decades) are left to mathtext."""
+    axis.set_major_formatter(_plain_log_formatter()(base=axis.get_major_formatter()._base))
+
+
+def _plain_log_formatter():
+    from matplotlib.ticker import LogFormatterSciNotation
+
+    class PlainLogFormatter(LogFormatterSciNotation):
+        def __call__(self, x, pos=None):
+            s = super().__call__(x, pos)
+            if not (s.startswith(r"$\mathdefault{") and s.endswith("}$")):
+                return s
+            body = s[len(r"$\mathdefault{"):-2]
+            sign = "−" if body.startswith("-") else ""
+            body = body.lstrip("-")
+            if body.isdigit():
+                return sign + body
+            head, sep, exp = body.partition("^{")
+            if sep and head.isdigit() and exp.endswith("}") and exp[:-1].lstrip("-").isdigit():
+                return sign + head + exp[:-1].translate(_SUPERSCRIPT)
+            return s
+
+    return PlainLogFormatter

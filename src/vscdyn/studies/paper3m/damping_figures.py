@@ -83,6 +83,8 @@ def trace_figure(out: str, fname: str, series: dict[str, dict[str, np.ndarray]])
             if "system.w_state" in s:
                 a.semilogy(s["t"], np.maximum(np.abs(s["system.w_state"]), 1e-6), lw=0.9,
                            label=n)
+        if a.get_yscale() == "log":
+            style.plain_log_labels(a.yaxis)
         a.set_xlabel("t (s)")
         a.set_ylabel("|W - W_path| (pu rad)")
         a.grid(alpha=0.3)

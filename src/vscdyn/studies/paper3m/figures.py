@@ -100,6 +100,7 @@ def draw_figure(out_dir: str, fname: str, series: dict[str, dict[str, np.ndarray
                      legend=k == 0)
             if q == "w_err":
                 ax.set_yscale("symlog", linthresh=1e-6)
+                style.plain_log_labels(ax.yaxis)
         axes[-1, 0].set_xlabel("time (s)")
         axes[0, 0].set_title(f"UPFC {UPFC_NAME}: {what}", fontsize=style.TITLE_FONTSIZE)
     style.fixed_layout(fig)
