@@ -106,11 +106,16 @@ def save(fig, path: str | os.PathLike, tight: bool = True) -> str:
     """Write a figure (format from the suffix, PNG by default) atomically, with the umask's
     permissions; ``tight`` applies ``tight_layout`` first. Returns the path."""
     from .._io import atomic_write
+    from . import png
 
     path = os.fspath(path)
     fmt = os.path.splitext(path)[1].lstrip(".").lower() or "png"
     if tight:
         fig.tight_layout()
+    data = png.figure_png(fig, DPI) if fmt == "png" else None
+    if data is not None:  # the Agg canvas's pixels, encoded here (:mod:`.png`)
+        atomic_write(path, lambda fh: fh.write(data), binary=True)
+        return path
     kw = _SAVE_KW.get(fmt, {})
     atomic_write(path, lambda fh: fig.savefig(fh, dpi=DPI, format=fmt, **kw), binary=True)
     return path
