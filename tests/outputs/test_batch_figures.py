@@ -12,7 +12,7 @@ import pytest
 
 from vscdyn.plot import batch, style
 from vscdyn.studies.paper3m import figures
-from vscdyn.studies.paper3m.damping_figures import tuning_figure
+from vscdyn.studies.paper3m.damping_figures import trace_figure, tuning_figure
 
 
 def _series() -> dict[str, dict[str, np.ndarray]]:
@@ -65,6 +65,27 @@ def test_paper_figures_reused_in_either_order(tmp_path):
     series = _series()
     names = ["fig5.png", "fig_upfc_vdc.png", "fig8.png"]  # one layout: fig5's one panel
     _check_orders(tmp_path, lambda d, n: figures.draw_figure(d, n, series), names)
+
+
+def test_figures_of_other_sizes_reused_in_either_order(tmp_path):
+    """Figures of the same panels at other sizes: the paper's energy figure (two panels,
+    symlog) and the damping study's powers; a one-panel figure and the damping study's
+    energy (log)."""
+    series = _series()
+    for s in series.values():
+        s["system.w_state"] = 1e-3 + np.abs(s["gen.G1.p"] - 700) / 10
+
+    def draw_one(d, n):
+        if n.startswith("fig_damping"):
+            trace_figure(d, n, series)
+        else:
+            figures.draw_figure(d, n, {k: v for k, v in series.items() if k != "no_upfc"}
+                                if n.startswith("fig_upfc") else series)
+
+    for k, names in enumerate((["fig_upfc_energy.png", "fig_damping_p.png"],
+                               ["fig_damping_energy.png", "fig7.png"])):
+        (tmp_path / str(k)).mkdir()
+        _check_orders(tmp_path / str(k), draw_one, names)
 
 
 def test_tuning_figures_reused_in_either_order(tmp_path):

@@ -2,14 +2,14 @@
 paper job's workers): made without pyplot (a ``Figure`` on its own Agg canvas, whatever the
 process's backend; nothing shown, nothing registered), and reused.
 
-A figure given back with :func:`release` is kept, one per layout (rows, columns, size, shared
-x axis), and handed out again by the next :func:`figure` of that layout emptied
-(:func:`_reset`): its axes, their tick objects, its canvas and renderer (with the renderer's
-caches of text extents and parsed mathtext) are made once per layout and process instead of
-once per figure. Emptied means drawn as a new figure would be: every artist removed, titles,
-labels, scales, limits, the colour cycle, legends and the figure's title reset
-(``tests/outputs/test_batch_figures.py`` compares the files with those of new figures, drawn
-in either order).
+A figure given back with :func:`release` is kept, one per layout (rows, columns, shared x
+axis), and handed out again by the next :func:`figure` of that layout emptied and set to the
+size asked for (:func:`_reset`): its axes and their tick objects are made once per layout and
+process instead of once per figure, and, while the size stays, its canvas and renderer (with
+the renderer's caches of text extents and parsed mathtext). Emptied means drawn as a new
+figure would be: every artist removed, titles, labels, scales, limits, the colour cycle,
+legends and the figure's title reset (``tests/outputs/test_batch_figures.py`` compares the
+files with those of new figures, drawn in either order and at other sizes).
 """
 
 from __future__ import annotations
@@ -35,22 +35,23 @@ def figure(nrows: int = 1, ncols: int = 1, figsize: tuple[float, float] | None =
             style.FIGSIZE[1] if nrows == 1 else 1.2 + 2.2 * nrows)
         figsize = (style.FIGSIZE[0], h)
     sharex = nrows > 1 if sharex is None else bool(sharex)
-    key = (nrows, ncols, tuple(float(x) for x in figsize), sharex)
+    figsize = (float(figsize[0]), float(figsize[1]))
+    key = (nrows, ncols, sharex)
     with _LOCK:
         kept = _POOL.pop(key, None)
     if kept is not None:
         fig, axes = kept
-        _reset(fig)
+        _reset(fig, figsize)
         return fig, axes
-    return _new(key)
+    return _new(key, figsize)
 
 
-def _new(key: tuple):
+def _new(key: tuple, figsize: tuple[float, float]):
     global made
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    nrows, ncols, figsize, sharex = key
+    nrows, ncols, sharex = key
     fig = Figure(figsize=figsize)
     FigureCanvasAgg(fig)
     axes = fig.subplots(nrows, ncols, sharex=sharex, squeeze=False)
@@ -78,11 +79,14 @@ def clear() -> None:
         _POOL.clear()
 
 
-def _reset(fig) -> None:
-    """Empty a figure of :func:`figure` for the next one of its layout."""
+def _reset(fig, figsize: tuple[float, float]) -> None:
+    """Empty a figure of :func:`figure` for the next one of its layout, of size ``figsize``
+    (inches)."""
     from matplotlib import rcParams
     from matplotlib.transforms import Bbox
 
+    if tuple(fig.get_size_inches()) != figsize:
+        fig.set_size_inches(figsize)
     for ax in fig.axes:
         if ax.legend_ is not None:
             ax.legend_.remove()
