@@ -105,3 +105,24 @@ def test_paper_unknown_scenario_is_a_clear_error(tmp_path, capsys):
     assert rc == 2
     err = capsys.readouterr().err
     assert "unknown scenario 'bogus'" in err and "no_upfc, ef" in err
+
+
+def test_program_exit_runs_atexit_and_flushes_every_line(tmp_path):
+    """The program (`vscdyn.cli.run`) ends without the interpreter's teardown: the exit
+    handlers must still run, the whole of stdout arrive (a pipe, block-buffered), and the exit
+    code be main's."""
+    script = tmp_path / "prog.py"
+    script.write_text(
+        "import atexit, sys\n"
+        "atexit.register(lambda: print('exit handler ran', file=sys.stderr))\n"
+        "sys.argv = ['vscdyn', 'pf', 'wscc9', '--json']\n"
+        "from vscdyn.cli import run\n"
+        "run()\n"
+        "print('not reached')\n")
+    p = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, cwd=ROOT)
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)  # complete JSON: nothing lost in the buffer
+    assert d["converged"] is True and "not reached" not in p.stdout
+    assert "exit handler ran" in p.stderr
+    bad = run("pf", "no_such_case_anywhere")
+    assert bad.returncode == 2 and "error" in bad.stderr

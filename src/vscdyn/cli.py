@@ -596,5 +596,31 @@ def main(argv: Sequence[str] | None = None) -> int:
             os.environ["VSCDYN_MAX_STEPS"] = old_steps
 
 
+def run() -> None:
+    """The ``vscdyn`` program: :func:`main`, then the process ends without the interpreter's
+    teardown of every module and object (numba's loaded machine code, matplotlib, the
+    results), which only frees memory the operating system takes back anyway and costs a
+    noticeable part of a short command's time. Before that, what a normal exit does that
+    matters is done: the ``atexit`` handlers (multiprocessing's, the library's) and the flush of
+    stdout and stderr. With a thread still running that is not a daemon, the normal exit
+    (which waits for it)."""
+    import atexit
+    import os
+    import threading
+
+    code = main()
+    if any(t is not threading.main_thread() and not t.daemon and t.is_alive()
+           for t in threading.enumerate()):
+        sys.exit(code)
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # closed, or a reader gone: nothing more to say
+            if code == 0 and stream is sys.stdout:
+                code = 141
+    os._exit(code)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    run()
