@@ -192,3 +192,21 @@ def test_phase_shifter_moves_angle():
     # 1e-8 pu on 2220 MVA is 2.2e-5 Mvar
     assert res.generator("1_1").imag == pytest.approx(base.generator("1_1").imag, abs=1e-4)
 
+
+
+@pytest.mark.parametrize("path, q_limits", [
+    ("kundur/kundur.raw", False), ("wscc9/wscc9.raw", False), ("ieee14/ieee14.raw", True)])
+def test_dense_and_sparse_newton_agree(path, q_limits, monkeypatch):
+    """Small networks are solved with dense Jacobians (``DENSE_MAX``): the same Newton
+    iterates as the sparse path to round-off, from a flat start (several iterations) and with
+    the reactive limits' outer loop."""
+    from vscdyn.network import powerflow
+
+    case = load_case(DATA / path)
+    assert len(case.buses) <= powerflow.DENSE_MAX
+    dense = power_flow(case, q_limits=q_limits, flat_start=True)
+    monkeypatch.setattr(powerflow, "DENSE_MAX", 0)
+    sparse = power_flow(case, q_limits=q_limits, flat_start=True)
+    assert dense.iterations == sparse.iterations >= 3
+    assert np.max(np.abs(dense.v - sparse.v)) < 1e-12
+    assert np.max(np.abs(dense.angle_deg - sparse.angle_deg)) < 1e-10
