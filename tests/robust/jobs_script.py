@@ -66,3 +66,10 @@ def crash(x):
 
 def unpicklable(x):
     return lambda: x
+
+
+def freeze_count(_arg):
+    """The number of objects in this worker's permanent generation (``gc.freeze``)."""
+    import gc
+
+    return gc.get_freeze_count()

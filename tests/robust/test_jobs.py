@@ -118,3 +118,31 @@ def test_workers_start_from_this_process_unless_it_runs_threads(monkeypatch):
         t.join()
     monkeypatch.setenv("VSCDYN_START_METHOD", "spawn")
     assert start_method() == "spawn"
+
+
+def test_forked_workers_inherit_the_objects_frozen_and_the_parent_gets_them_back():
+    """``gc.freeze`` around the fork (vscdyn._gc): a forked worker's collector leaves the
+    objects it inherited alone (they are in its permanent generation), while this process's
+    collector has its own back after the fork (nothing left frozen: cyclic garbage among them
+    would otherwise never be freed); paused() restores the collector's state."""
+    import gc
+    import subprocess
+    import sys
+
+    from vscdyn._gc import paused
+
+    if not sys.platform.startswith("linux"):
+        pytest.skip("forked from this process on Linux only")
+    code = ("import gc, jobs_script as js; from vscdyn.jobs import run_jobs, start_method;"
+            "assert start_method() == 'fork';"
+            "res = run_jobs(js.freeze_count, [(0, 0), (1, 1)], workers=2);"
+            "print(min(r.value for r in res), gc.get_freeze_count(), gc.isenabled())")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, cwd=str(__import__("pathlib").Path(__file__).parent))
+    worker_frozen, parent_frozen, enabled = out.stdout.split()
+    assert int(worker_frozen) > 10000, out.stderr  # numpy, scipy, vscdyn: all inherited
+    assert int(parent_frozen) == 0 and enabled == "True"
+    assert gc.isenabled()
+    with paused():
+        assert not gc.isenabled()
+    assert gc.isenabled()

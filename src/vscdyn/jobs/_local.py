@@ -10,6 +10,7 @@ too. Ctrl-C is ignored in the workers: the parent handles it and ends them.
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import multiprocessing
 import os
@@ -21,6 +22,7 @@ import warnings
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
+from .._gc import frozen_for_fork, paused
 from .._threads import single_threaded_blas
 
 POLL_S = 0.25
@@ -132,23 +134,28 @@ class LocalPool:
         if self.method == "fork":
             # imported here once, before the workers are forked: the modules of this package
             # the caller names (the job function's, a study's warm-up), never one from data
-            for mod in preload:
-                if not mod.startswith("vscdyn."):
-                    continue
-                try:
-                    importlib.import_module(mod)
-                except ImportError:  # as the fork server does: the workers import it
-                    pass
+            with paused():  # (long-lived objects only: see vscdyn._gc)
+                for mod in preload:
+                    if not mod.startswith("vscdyn."):
+                        continue
+                    try:
+                        importlib.import_module(mod)
+                    except ImportError:  # as the fork server does: the workers import it
+                        pass
         self.pool = ProcessPoolExecutor(max_workers=workers,
                                         mp_context=mp_context(preload, self.method),
                                         initializer=init_worker,
                                         initargs=(env, pid, proc_start_time(pid)))
         self.slots = workers
+        self._forked = False
 
     def submit(self, fn: Any, *args: Any) -> Any:
         if self.method != "fork":
             return self.pool.submit(fn, *args)
-        with warnings.catch_warnings():  # Python >= 3.12 counts the BLAS threads as threads
+        # the first submission forks the workers: this process's objects frozen for it
+        fork = frozen_for_fork() if not self._forked else contextlib.nullcontext()
+        self._forked = True
+        with fork, warnings.catch_warnings():  # Python >= 3.12 counts the BLAS threads
             warnings.filterwarnings("ignore", message=".*multi-threaded.*fork",
                                     category=DeprecationWarning)
             return self.pool.submit(fn, *args)

@@ -27,6 +27,7 @@ import sys
 import time
 from typing import Any
 
+from vscdyn._gc import paused
 from vscdyn._io import final_path
 from vscdyn.compile import kernels
 from vscdyn.errors import CaseError
@@ -189,7 +190,8 @@ def _warm_up(machines: str, workers: int | None, n_jobs: int) -> Any:
     if not (inline or start_method() == "fork"):
         return None  # the fork server warms up for its workers
     try:
-        return _warm.warm(machines, defer=background.enabled())
+        with paused():  # (long-lived objects only: see vscdyn._gc)
+            return _warm.warm(machines, defer=background.enabled())
     except Exception:  # noqa: BLE001 - a warm-up only: the jobs do the work themselves
         return None
 
