@@ -120,3 +120,29 @@ def test_damped_start_keeps_second_order_with_restarts():
     observed = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
     # the coarsest pair is not yet asymptotic (2.3); the finer ones are
     assert np.all(observed > 1.8) and np.all(np.abs(observed[1:] - 2) < 0.1), observed
+
+
+def test_algebraic_resolve_dense_and_sparse_agree(monkeypatch):
+    """``solve_algebraic`` on a small system (dense LAPACK) and with the sparse path forced
+    (``DENSE_LU_MAX = 0``) reach the same consistent point after a fault changes the network:
+    the algebraic residual below its tolerance, the states untouched, the same point to
+    round-off."""
+    import vscdyn
+    from vscdyn.sim import integrator
+    from vscdyn.sim.events import EventContext, Fault
+
+    built = vscdyn.prepare(vscdyn.load_case("kundur"))
+    sysm = built.system
+    net = EventContext(sysm, built.case, built.y_load, v0=built.pf.V)
+    assert sysm.nz <= integrator.DENSE_LU_MAX
+    Fault("8", 0.0, 0.1).apply(0.0, net)
+    sysm.set_ybus(net.ybus())
+    z0 = built.z0.copy()
+    dense = integrator.solve_algebraic(sysm, z0, 0.0)
+    monkeypatch.setattr(integrator, "DENSE_LU_MAX", 0)
+    sparse = integrator.solve_algebraic(sysm, z0, 0.0)
+    alg = sysm.is_alg
+    assert np.max(np.abs(sysm.residual(dense, 0.0)[alg])) <= 1e-10
+    assert np.array_equal(dense[~alg], z0[~alg])
+    assert np.max(np.abs(dense[alg] - z0[alg])) > 1e-3  # the fault moved the network
+    assert np.max(np.abs(dense - sparse)) < 1e-11

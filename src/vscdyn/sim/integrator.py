@@ -378,7 +378,8 @@ def solve_algebraic(sys: System, z: np.ndarray, t: float, tol: float = 1e-10,
 
     Full Newton on ``diag(1 - a) dz = 0`` for states and ``F_a(z) = 0`` for algebraic rows;
     with the compiled evaluator the matrix is factored by KLU on the Jacobian's fixed pattern
-    (its symbolic analysis shared with the integrator's), else by SuperLU.
+    (its symbolic analysis shared with the integrator's), a small system's (at most
+    ``DENSE_LU_MAX`` variables) by LAPACK, else by SuperLU.
     """
     a = sys.is_alg.astype(float)
     z = z.copy()
@@ -395,6 +396,15 @@ def solve_algebraic(sys: System, z: np.ndarray, t: float, tol: float = 1e-10,
                 lu = None
         if lu is not None:
             dz = lu.solve(-F)
+        elif sys.nz <= DENSE_LU_MAX:  # a small system: dense, as the integrator's own LU
+            A = sys.jacobian_dense(z, t)
+            A *= a[:, None]
+            A.flat[:: sys.nz + 1] += 1.0 - a
+            try:
+                dz = np.linalg.solve(A, -F)
+            except np.linalg.LinAlgError as exc:
+                raise SimulationError(f"cannot re-solve the network at t = {t:.6g} s: "
+                                      f"{exc}") from None
         else:
             J = sys.jacobian(z, t)
             A = (sp.diags(1.0 - a) + sp.diags(a) @ J).tocsc()
