@@ -7,8 +7,6 @@ drawn two at a time instead of one after the other in the process that waits for
 
 from __future__ import annotations
 
-import contextlib
-import gc
 import os
 from typing import Any
 
@@ -35,28 +33,7 @@ def figure_jobs(group: str, out: str, data: dict[str, Any]
 
 
 def draw(group: str, out: str, fname: str, data: Any) -> str:
-    """Write one figure of :func:`figure_jobs`; returns its file name. The garbage collector
-    is paused meanwhile (:func:`_collector_paused`)."""
-    with _collector_paused():
-        return _draw(group, out, fname, data)
-
-
-@contextlib.contextmanager
-def _collector_paused():
-    """Python's cyclic garbage collector off while a figure is drawn (if it was on): a figure
-    makes many small objects, and each collection they set off in a worker walks every object
-    of the job the worker holds (models, kernels, results), more work than the figure's own;
-    what the figure leaves is collected after it."""
-    was = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if was:
-            gc.enable()
-
-
-def _draw(group: str, out: str, fname: str, data: Any) -> str:
+    """Write one figure of :func:`figure_jobs`; returns its file name."""
     if group == "paper":
         draw_figure(out, fname, data)
     elif group == "damping":
