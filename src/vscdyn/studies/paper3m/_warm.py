@@ -67,11 +67,14 @@ def warm(machines: str | None = None, defer: bool = False) -> background.Backgro
 
 
 def figures() -> None:
-    """matplotlib's figure, axes and Agg modules imported for the figure jobs (most of
-    pyplot's import time), without pyplot and without choosing a backend: this may be the
-    caller's own process (workers forked from it), whose backend is its own; each figure job
-    chooses Agg in its worker (``plot.style.batch``)."""
+    """matplotlib's figure, axes and Agg modules imported for the figure jobs, without pyplot
+    and without choosing a backend: this may be the caller's own process (workers forked from
+    it), whose backend is its own. The figure jobs need no more: they draw on their own Agg
+    canvases (:mod:`vscdyn.plot.batch`), never through pyplot, and write the PNGs with
+    :mod:`vscdyn.plot.png`."""
     import matplotlib.axes  # noqa: F401
     import matplotlib.backends.backend_agg  # noqa: F401
     import matplotlib.figure  # noqa: F401
     import matplotlib.ticker  # noqa: F401
+
+    import vscdyn.plot.png  # noqa: F401
