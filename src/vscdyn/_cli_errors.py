@@ -1,5 +1,5 @@
 """Helpers of the command line's error handling (:func:`vscdyn.cli.main`): option types,
-one-line warnings, and the message of an operating-system error."""
+one-line warnings, the message of an operating-system error, and the program's exit."""
 
 from __future__ import annotations
 
@@ -40,3 +40,27 @@ def io_message(exc: OSError) -> str:
             "PermissionError": "check the permissions or choose another path"}.get(
                 type(exc).__name__, "check the path")
     return f"{name}: {what}; {hint}" if name else f"{what}; {hint}"
+
+
+def end_process(code: int) -> None:
+    """End the ``vscdyn`` program with exit code ``code`` without the interpreter's teardown
+    of every module and object (numba's loaded machine code, matplotlib, the results), which
+    only frees memory the operating system takes back anyway and costs a noticeable part of
+    a short command's time. Before that, what a normal exit does that matters is done: the
+    ``atexit`` handlers (multiprocessing's, the library's) and the flush of stdout and stderr.
+    With a thread still running that is not a daemon, the normal exit (which waits for it)."""
+    import atexit
+    import os
+    import threading
+
+    if any(t is not threading.main_thread() and not t.daemon and t.is_alive()
+           for t in threading.enumerate()):
+        sys.exit(code)
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # closed, or a reader gone: nothing more to say
+            if code == 0 and stream is sys.stdout:
+                code = 141
+    os._exit(code)

@@ -26,7 +26,8 @@ import json
 import sys
 from collections.abc import Sequence
 
-from ._cli_errors import io_message, one_line_warnings, positive_int
+from ._cli_errors import end_process, io_message, one_line_warnings, positive_int
+from ._cli_options import events_of
 from .errors import VscdynError
 
 #: the integrators of vscdyn.sim.integrator.INTEGRATORS (not imported, to keep --help fast)
@@ -38,21 +39,6 @@ def _case(args):
 
     return load_case(args.case, dyr=getattr(args, "dyr", None),
                      ignore_unsupported=getattr(args, "ignore_unsupported", False))
-
-
-def _parse_fault(text: str):
-    from .sim.events import Fault
-
-    parts = text.split(",")
-    if len(parts) not in (3, 5):
-        raise VscdynError(f"--fault {text!r}: expected BUS,T_ON,T_OFF or BUS,T_ON,T_OFF,R,X")
-    try:
-        nums = [float(p) for p in parts[1:]]
-    except ValueError:
-        raise VscdynError(f"--fault {text!r}: times and impedance must be numbers") from None
-    if len(nums) == 4:
-        return Fault(bus=parts[0], t_on=nums[0], t_off=nums[1], r=nums[2], x=nums[3])
-    return Fault(bus=parts[0], t_on=nums[0], t_off=nums[1])
 
 
 def _pipe_safe(func):
@@ -119,41 +105,6 @@ def _progress(tf: float, label: str = "sim"):
     return cb, bar.close
 
 
-def _numbers(opt: str, text: str, fields: str, n_min: int, n_max: int) -> tuple[str, list]:
-    """``NAME,x1[,x2...]`` -> (NAME, [floats]) with a one-line error naming the option."""
-    parts = [p.strip() for p in text.split(",")]
-    if not (n_min + 1 <= len(parts) <= n_max + 1) or not parts[0]:
-        raise VscdynError(f"{opt} {text!r}: expected {fields}")
-    try:
-        return parts[0], [float(p) for p in parts[1:]]
-    except ValueError:
-        raise VscdynError(f"{opt} {text!r}: expected {fields}, with numbers after the "
-                          "name") from None
-
-
-def _events(args) -> list:
-    """The events of ``sim``'s options, as the API's event objects."""
-    from .sim.events import GeneratorTrip, LineTrip, SetpointStep
-
-    events = [_parse_fault(f) for f in args.fault or []]
-    for text in args.trip_line or []:
-        name, x = _numbers("--trip-line", text, "NAME,T or NAME,T,T_RECLOSE", 1, 2)
-        events.append(LineTrip(name, t=x[0], t_reclose=x[1] if len(x) > 1 else None))
-    for text in args.trip_gen or []:
-        name, x = _numbers("--trip-gen", text, "NAME,T", 1, 1)
-        events.append(GeneratorTrip(name, t=x[0]))
-    for text in args.step or []:
-        parts = [p.strip() for p in text.split(",")]
-        if len(parts) == 3 and parts[2].startswith("="):
-            name, x = _numbers("--step", ",".join([parts[0], parts[1], parts[2][1:]]),
-                               "PATH,T,DELTA or PATH,T,=VALUE", 2, 2)
-            events.append(SetpointStep(name, t=x[0], value=x[1]))
-        else:
-            name, x = _numbers("--step", text, "PATH,T,DELTA or PATH,T,=VALUE", 2, 2)
-            events.append(SetpointStep(name, t=x[0], delta=x[1]))
-    return events
-
-
 def cmd_sim(args) -> int:
     import os
     import warnings
@@ -162,7 +113,7 @@ def cmd_sim(args) -> int:
     from .sim import simulate
     from .validate import check_run
 
-    cli_events = _events(args)
+    cli_events = events_of(args)
     check_run(args.tf, args.dt, cli_events)  # before the case is read: a typo fails at once
     check_output_file(args.out)
     case = _case(args)
@@ -597,29 +548,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def run() -> None:
-    """The ``vscdyn`` program: :func:`main`, then the process ends without the interpreter's
-    teardown of every module and object (numba's loaded machine code, matplotlib, the
-    results), which only frees memory the operating system takes back anyway and costs a
-    noticeable part of a short command's time. Before that, what a normal exit does that
-    matters is done: the ``atexit`` handlers (multiprocessing's, the library's) and the flush of
-    stdout and stderr. With a thread still running that is not a daemon, the normal exit
-    (which waits for it)."""
-    import atexit
-    import os
-    import threading
-
-    code = main()
-    if any(t is not threading.main_thread() and not t.daemon and t.is_alive()
-           for t in threading.enumerate()):
-        sys.exit(code)
-    atexit._run_exitfuncs()
-    for stream in (sys.stdout, sys.stderr):
-        try:
-            stream.flush()
-        except (OSError, ValueError):  # closed, or a reader gone: nothing more to say
-            if code == 0 and stream is sys.stdout:
-                code = 141
-    os._exit(code)
+    """The ``vscdyn`` program: :func:`main`, then :func:`._cli_errors.end_process`."""
+    end_process(main())
 
 
 if __name__ == "__main__":  # pragma: no cover
