@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.interpolate import CubicSpline
 
+from ._spline import cubic_spline
 from .errors import SignalError
 
 __all__ = ["as_series", "dedup_time", "is_uniform", "resample_uniform"]
@@ -81,8 +81,9 @@ def is_uniform(t: FloatArray, rtol: float = 1e-6) -> bool:
 def resample_uniform(t: FloatArray, y: FloatArray, n: int) -> tuple[FloatArray, FloatArray]:
     """Resample ``y(t)`` onto ``n`` equally spaced points spanning ``[t[0], t[-1]]``.
 
-    Uses a not-a-knot cubic spline, so a smooth simulated waveform is reproduced with
-    an error of order ``h^4 y''''`` (``h`` the largest original step).
+    Uses a not-a-knot cubic spline (:func:`._spline.cubic_spline`), so a smooth simulated
+    waveform is reproduced with an error of order ``h^4 y''''`` (``h`` the largest original
+    step).
     """
     tu = np.linspace(t[0], t[-1], n)
-    return tu, CubicSpline(t, y)(tu)
+    return tu, cubic_spline(t, y, tu)

@@ -12,14 +12,17 @@ Sarkar & Pereira, IEEE AP Magazine 37(1), 1995):
 
 1. Build the ``(N-L) x (L+1)`` Hankel matrix ``Y[r, c] = y_{r+c}`` with the pencil
    parameter ``L`` (``N/3 <= L <= N/2`` is best in noise).
-2. SVD ``Y = U S V^H``.  The model order ``M`` is the number of singular values with
+2. SVD ``Y = U S V^H`` (of the triangular ``R`` of ``Y = Q R``: the same ``S`` and ``V^H``;
+   ``U`` is not needed).  The model order ``M`` is the number of singular values with
    ``s_i / s_1 > sv_threshold`` (or a fixed ``order``).  The row space of ``Y`` is
    spanned by ``b_i = [1, z_i, ..., z_i^L]``; with ``V' = (V^H)[:M].T`` it holds
    ``b_i = V' c_i``.
 3. The shift invariance ``b_i[1:] = z_i b_i[:-1]`` gives ``V'_2 c = z V'_1 c`` with
    ``V'_1 = V'[:-1]``, ``V'_2 = V'[1:]``: the ``z_i`` are the eigenvalues of
-   ``pinv(V'_1) V'_2``.
-4. Residues ``R_i`` from the linear least-squares fit of ``y_k = sum R_i z_i^k``.
+   ``pinv(V'_1) V'_2`` (formed with the Sherman-Morrison formula, as ``V'`` has orthonormal
+   columns).
+4. Residues ``R_i`` from the linear least-squares fit of ``y_k = sum R_i z_i^k`` (real data:
+   in real unknowns, one pair of them per conjugate pair of poles).
 
 Each complex-conjugate pair (real data) is reported as one real mode
 
@@ -43,6 +46,7 @@ from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.linalg import lstsq
 
 from ._signal import as_series, dedup_time, is_uniform, resample_uniform
 from .errors import ModeEstimationError, NoModeInRangeError, SignalError
@@ -98,9 +102,86 @@ class MatrixPencilFit:
         return np.real(y) + self.offset
 
 
-def _damping_ratio(sigma: float, omega: float) -> float:
-    mag = math.hypot(sigma, omega)
-    return 0.0 if mag == 0.0 else -sigma / mag
+def _vandermonde(z: NDArray[np.complex128], n: int) -> NDArray[np.complex128]:
+    """``V[k, i] = z_i^k``, ``k = 0 .. n-1``, by cumulative products along ``k`` (the relative
+    rounding error of ``z^k`` grows like ``k`` machine epsilons, as with the power itself)."""
+    v = np.empty((n, z.size), dtype=np.result_type(z, np.float64))
+    v[0] = 1.0
+    v[1:] = z
+    with np.errstate(over="ignore", invalid="ignore"):
+        np.cumprod(v, axis=0, out=v)
+    return v
+
+
+_OVERFLOW = ("matrix_pencil: an estimated mode grows so fast that it overflows over the "
+             "record; shorten the analysis window or lower the order.")
+
+
+def _fit_residues(
+    z: NDArray[np.complex128], b: NDArray[np.float64], constant: bool
+) -> tuple[NDArray[np.complex128], float, NDArray[np.intp], NDArray[np.float64]]:
+    """Residues ``R`` of the least-squares fit ``b_k = sum R_i z_i^k (+ c)``, ``k = 0 ..
+    n-1`` (``c`` with ``constant``, returned; else 0), the poles that carry a mode (``keep``:
+    a real pole, or the one of positive imaginary part of a pair) and each such mode over the
+    record (``comp[k, j]``: ``2 Re(R z^k)`` for a pair, ``R z^k`` for a real pole).
+
+    The data are real and the poles come in conjugate pairs (the eigenvalues of a real
+    matrix, each pair in a row with the positive imaginary part first), so the residues do
+    too: with ``R z^k + conj(R z^k) = 2 Re(R) Re(z^k) - 2 Im(R) Im(z^k)`` it is a real
+    least-squares problem of the same size in real unknowns (QR with column pivoting, LAPACK
+    ``gelsy``), for which the powers of the conjugate partners are not needed.  Poles
+    without that structure are fitted as complex."""
+    n = b.size
+    pos = np.flatnonzero(z.imag > 0.0)
+    neg = np.flatnonzero(z.imag < 0.0)
+    keep = np.flatnonzero(z.imag >= 0.0)
+    if not (neg.size == pos.size and np.array_equal(neg, pos + 1)
+            and np.array_equal(z[neg], np.conj(z[pos]))):
+        vander = _vandermonde(z, n)
+        if not np.all(np.isfinite(vander)):
+            raise ModeEstimationError(_OVERFLOW)
+        a = np.column_stack([vander, np.ones(n)]) if constant else vander
+        coef, *_ = np.linalg.lstsq(a, b.astype(np.complex128), rcond=None)
+        res = coef[:-1] if constant else coef
+        pair = z.imag[keep] > 0.0
+        comp = np.real(res[keep] * vander[:, keep]) * np.where(pair, 2.0, 1.0)
+        return res, float(coef[-1].real) if constant else 0.0, keep, comp
+    vk = _vandermonde(z[keep], n)
+    if not np.all(np.isfinite(vk)):
+        raise ModeEstimationError(_OVERFLOW)
+    pair = z.imag[keep] > 0.0
+    vp, vr = vk[:, pair], vk[:, ~pair].real
+    cols = [vp.real, vp.imag, vr] + ([np.ones((n, 1))] if constant else [])
+    a = np.hstack(cols)
+    coef, *_ = lstsq(a, b, cond=np.finfo(np.float64).eps * max(a.shape),
+                     lapack_driver="gelsy", check_finite=False)
+    npair, nreal = pos.size, vr.shape[1]
+    c1, c2, cr = coef[:npair], coef[npair:2 * npair], coef[2 * npair:2 * npair + nreal]
+    residues = np.empty(z.size, dtype=np.complex128)
+    residues[pos] = 0.5 * (c1 - 1j * c2)
+    residues[neg] = np.conj(residues[pos])
+    residues[np.flatnonzero(z.imag == 0.0)] = cr
+    comp = np.empty((n, keep.size))
+    comp[:, pair] = a[:, :npair] * c1 + a[:, npair:2 * npair] * c2
+    comp[:, ~pair] = vr * cr
+    return residues, float(coef[-1]) if constant else 0.0, keep, comp
+
+
+def _modes(z: NDArray[np.complex128], r: NDArray[np.complex128], energy: NDArray[np.float64],
+           dt: float) -> list[Mode]:
+    """One :class:`Mode` per pole ``z`` (a real pole, or the one of positive imaginary part of
+    a pair) with residue ``r`` and ``energy`` (module docstring), in the order given."""
+    pair = z.imag > 0.0
+    sigma = np.log(np.abs(z)) / dt
+    omega = np.abs(np.arctan2(z.imag, z.real)) / dt
+    mag = np.hypot(sigma, omega)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        zeta = np.where(mag == 0.0, 0.0, -sigma / mag)
+    amp = np.where(pair, 2.0, 1.0) * np.abs(r)
+    phase = np.where(pair, np.angle(r), np.where(r.real >= 0, 0.0, math.pi))
+    return [Mode(*row) for row in zip(sigma.tolist(), (omega / (2.0 * math.pi)).tolist(),
+                                      zeta.tolist(), amp.tolist(), phase.tolist(),
+                                      energy.tolist(), strict=True)]
 
 
 def _prepare(
@@ -121,6 +202,29 @@ def _prepare(
     return ta, ya
 
 
+def _right_singular(a: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Singular values and the rows of ``V^H`` of ``a = U S V^H``: for a tall ``a`` those of
+    the triangular factor ``R`` of ``a = Q R`` (the same ``S`` and ``V^H``, as ``Q`` has
+    orthonormal columns; neither ``Q`` nor ``U`` is formed)."""
+    if a.shape[0] > a.shape[1]:
+        a = np.linalg.qr(a, mode="r")
+    _, s, vh = np.linalg.svd(a, full_matrices=False)
+    return s, vh
+
+
+def _shift_operator(vp: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``pinv(V_1) V_2`` (``V_1 = vp[:-1]``, ``V_2 = vp[1:]``) for ``vp`` with orthonormal
+    columns: then ``V_1^T V_1 = I - u u^T`` with ``u`` the last row of ``vp``, and by the
+    Sherman-Morrison formula ``pinv(V_1) = (I + u u^T / (1 - u^T u)) V_1^T`` (``V_1`` has full
+    column rank while ``u^T u < 1``; near 1 the pseudo-inverse is taken from an SVD)."""
+    v1, v2, u = vp[:-1], vp[1:], vp[-1]
+    uu = float(u @ u)
+    if uu > 0.99:
+        return np.linalg.pinv(v1) @ v2
+    g = v1.T @ v2
+    return g + np.outer(u, (u @ g) / (1.0 - uu))
+
+
 def _pencil_poles(
     x: NDArray[np.float64],
     order: int | None,
@@ -134,7 +238,7 @@ def _pencil_poles(
     pencil = min(max(int(round(pencil_fraction * n)), 2), n - 2)
     rows = n - pencil
     hankel = np.lib.stride_tricks.sliding_window_view(x, pencil + 1)[:rows]
-    _, s, vh = np.linalg.svd(hankel, full_matrices=False)
+    s, vh = _right_singular(hankel)
     if s[0] == 0.0:
         raise ModeEstimationError("matrix_pencil: the Hankel matrix is zero.")
     cap = min(pencil, rows, s.size)
@@ -149,7 +253,7 @@ def _pencil_poles(
         m = int(np.count_nonzero(s / s[0] > sv_threshold))
         m = max(1, min(m, cap, max_order if max_order is not None else cap))
     vp = vh[:m].T  # (L+1) x M; columns span the b_i
-    z = np.linalg.eigvals(np.linalg.pinv(vp[:-1]) @ vp[1:])
+    z = np.linalg.eigvals(_shift_operator(vp))
     z = z[np.abs(z) > 1e-12]  # a zero pole carries no information
     if z.size == 0:
         raise ModeEstimationError("matrix_pencil: all estimated poles are zero.")
@@ -222,40 +326,11 @@ def matrix_pencil_fit(
             f"(detrend={detrend!r}), so there is no mode to estimate."
         )
     z, s, m = _pencil_poles(x, order, sv_threshold, max_order, pencil_fraction, detrend)
-    k = np.arange(n)
-    with np.errstate(over="ignore", invalid="ignore"):
-        vander = z[None, :] ** k[:, None]
-    if not np.all(np.isfinite(vander)):
-        raise ModeEstimationError(
-            "matrix_pencil: an estimated mode grows so fast that it overflows over the "
-            "record; shorten the analysis window or lower the order."
-        )
     if detrend == "difference":
-        coef, *_ = np.linalg.lstsq(
-            np.column_stack([vander, np.ones(n)]), ya.astype(np.complex128), rcond=None
-        )
-        residues, offset = coef[:-1], float(coef[-1].real)
+        residues, offset, keep, comp = _fit_residues(z, ya, constant=True)
     else:
-        residues, *_ = np.linalg.lstsq(vander, x.astype(np.complex128), rcond=None)
-
-    modes: list[Mode] = []
-    for zi, ri, col in zip(z, residues, vander.T, strict=True):
-        if zi.imag < 0.0:
-            continue  # the conjugate partner carries this pair
-        pair = zi.imag > 0.0
-        comp = 2.0 * np.real(ri * col) if pair else np.real(ri * col)
-        sigma = math.log(abs(zi)) / dt
-        omega = abs(math.atan2(zi.imag, zi.real)) / dt
-        modes.append(
-            Mode(
-                sigma=sigma,
-                freq_hz=omega / (2.0 * math.pi),
-                damping_ratio=_damping_ratio(sigma, omega),
-                amplitude=float((2.0 if pair else 1.0) * abs(ri)),
-                phase=float(np.angle(ri)) if pair else (0.0 if ri.real >= 0 else math.pi),
-                energy=float(np.sum(comp**2) * dt),
-            )
-        )
+        residues, _, keep, comp = _fit_residues(z, x, constant=False)
+    modes = _modes(z[keep], residues[keep], np.einsum("ij,ij->j", comp, comp) * dt, dt)
     modes.sort(key=lambda md: md.energy, reverse=True)
     return MatrixPencilFit(
         modes=modes,
