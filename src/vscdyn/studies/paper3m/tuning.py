@@ -147,6 +147,12 @@ POD_GAINS = (0.05, 0.1, 0.2, 0.4, 0.8)
 TUNINGS = (("tuning", "TEF", "G1", TEF_GAINS), ("tuning_shunt", "TEFSH", "G2", TEFSH_GAINS))
 
 
+def _swing_key(controller: str, label: str) -> tuple:
+    """The key of a swing job of :func:`tuning_tasks`: the run without the UPFC (the same in
+    every tuning) is one job."""
+    return ("swing", label) if label == "no_upfc" else ("swing", controller, label)
+
+
 def tuning_tasks(machines: str) -> list[tuple[tuple, tuple[str, tuple]]]:
     """Every computation of the damping study's tuning as independent jobs ``(key, (kind,
     args))`` for :func:`run_task`, so that one worker pool runs them beside the scenarios
@@ -155,8 +161,9 @@ def tuning_tasks(machines: str) -> list[tuple[tuple, tuple[str, tuple]]]:
         (("residues",), ("residues", (machines,))),
         (("pod_design",), ("pod_design", (machines,)))]
     for _entry, ctrl, _mode, gains in TUNINGS:
-        out += [(("swing", ctrl, key), ("swing", args))
-                for key, args in _swing_jobs(ctrl, gains, machines)]
+        out += [(_swing_key(ctrl, key), ("swing", args))
+                for key, args in _swing_jobs(ctrl, gains, machines)
+                if key != "no_upfc" or ctrl == TUNINGS[0][1]]  # that run once for all
         out += [(("eigen", ctrl, float(k)), ("eigen", (k, machines, "ef", ctrl)))
                 for k in gains]
     out += [(("eigen", "POD", float(k)), ("eigen", (k, machines, "ef", "POD")))
@@ -172,7 +179,7 @@ def tuning_entries(machines: str, values: dict[tuple, Any]) -> dict[str, Any]:
     out: dict[str, Any] = {"mode_residues": values[("residues",)]}
     for entry, ctrl, mode, gains in TUNINGS:
         eig = [values[("eigen", ctrl, float(k))] for k in gains]
-        sw = [values[("swing", ctrl, key)] for key, _ in _swing_jobs(ctrl, gains, machines)]
+        sw = [values[_swing_key(ctrl, key)] for key, _ in _swing_jobs(ctrl, gains, machines)]
         out[entry] = _tuning_result(ctrl, mode, gains, machines, eig, sw)
     out["tuning_pod"] = {"design": values[("pod_design",)],
                          "eigen": [values[("eigen", "POD", float(k))] for k in POD_GAINS]}
