@@ -485,17 +485,30 @@ def read_results(path: str | os.PathLike) -> StoredResults:
     return StoredResults(t, cols, dict(meta.get("units", {})), meta, path)
 
 
-def _write_csv(fh, names: list[str], data: np.ndarray) -> None:
-    """Time exactly (shortest repr), the series to 10 significant digits."""
-    import io
+def _write_csv(fh, names: list[str], data: np.ndarray, max_changes: int = 16) -> None:
+    """Time exactly (shortest repr), the series to 10 significant digits (``%.10g``).
 
+    A series that changes value (bit for bit) at most ``max_changes`` times over the run
+    (a constant, a flag) is formatted once per stretch between its changes and written into
+    the row format of that stretch, so each row formats only the others: the same bytes
+    as formatting every value."""
     fh.write(",".join(names) + "\n")
     if data.shape[1] == 1:
         fh.writelines(f"{float(x)!r}\n" for x in data[:, 0])
         return
-    buf = io.StringIO()
-    np.savetxt(buf, data[:, 1:], delimiter=",", fmt="%.10g")
-    fh.writelines(f"{float(t)!r},{row}\n" for t, row in zip(data[:, 0],
-                                                             buf.getvalue().splitlines(),
-                                                             strict=True))
-
+    n = data.shape[0]
+    if n == 0:
+        return
+    body = data[:, 1:]
+    bits = np.ascontiguousarray(body).view(np.int64)
+    changed = bits[1:] != bits[:-1]
+    few = np.count_nonzero(changed, axis=0) <= max_changes
+    fixed, cols = body[:, few], np.flatnonzero(few).tolist()
+    rest = np.column_stack([data[:, 0], body[:, ~few]]).tolist()
+    starts = np.flatnonzero(np.r_[True, changed[:, few].any(axis=1)]).tolist()
+    for a, b in zip(starts, starts[1:] + [n], strict=True):
+        cells = ["%.10g"] * body.shape[1]
+        for j, v in zip(cols, fixed[a].tolist(), strict=True):
+            cells[j] = "%.10g" % v  # noqa: UP031 - the very formatting of the rows
+        fmt = "%r," + ",".join(cells) + "\n"
+        fh.writelines([fmt % tuple(r) for r in rest[a:b]])
