@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 import vscdyn
-from vscdyn.cli import INTEGRATOR_NAMES, _events, build_parser, main
+from vscdyn._cli_options import events_of
+from vscdyn.cli import INTEGRATOR_NAMES, build_parser, main
 from vscdyn.sim.integrator import INTEGRATORS
 from vscdyn.sim.results import read_results
 
@@ -62,7 +63,7 @@ def test_event_options_make_the_api_events():
         ["sim", "kundur", "--tf", "5", "--out", "x.csv", "--trip-line", "7_8_1,1.0,3.0",
          "--trip-line", "8_9_2,2", "--trip-gen", "4_1,4", "--step", "exc.1_1.vref,1,0.05",
          "--step", "gov.1_1.pref,2,=0.8", "--fault", "8,1,1.1,0,0.01"])
-    assert _events(args) == [
+    assert events_of(args) == [
         vscdyn.Fault(bus="8", t_on=1.0, t_off=1.1, r=0.0, x=0.01),
         vscdyn.LineTrip("7_8_1", t=1.0, t_reclose=3.0), vscdyn.LineTrip("8_9_2", t=2.0),
         vscdyn.GeneratorTrip("4_1", t=4.0),
