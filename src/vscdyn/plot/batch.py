@@ -9,7 +9,9 @@ process instead of once per figure, and, while the size stays, its canvas and re
 the renderer's caches of text extents and parsed mathtext). Emptied means drawn as a new
 figure would be: every artist removed, titles, labels, scales, limits, the colour cycle,
 legends and the figure's title reset (``tests/outputs/test_batch_figures.py`` compares the
-files with those of new figures, drawn in either order and at other sizes).
+files with those of new figures, drawn in either order and at other sizes). matplotlib's
+settings (``rcParams``: fonts, tick sizes) are those in force when the layout's figure was
+first made; :func:`clear` after changing them.
 """
 
 from __future__ import annotations
