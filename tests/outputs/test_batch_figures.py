@@ -131,3 +131,22 @@ def test_scale_title_legend_do_not_leak(tmp_path, first_log):
 
     names = ["log.png", "lin.png"] if first_log else ["lin.png", "log.png"]
     _check_orders(tmp_path, draw_one, names)
+
+
+def test_a_kept_figure_that_cannot_be_emptied_is_replaced(monkeypatch):
+    """With matplotlib internals the reset relies on missing (another version), the next
+    figure of the layout is a new one, not an error."""
+    from vscdyn.plot import batch
+
+    batch.clear()
+    fig, _ = batch.figure(1)
+    batch.release(fig)
+
+    def broken(*_a):
+        raise AttributeError("no _children here")
+
+    monkeypatch.setattr(batch, "_reset", broken)
+    made = batch.made
+    fig2, axes = batch.figure(1)
+    assert fig2 is not fig and batch.made == made + 1 and axes.shape == (1, 1)
+    batch.clear()

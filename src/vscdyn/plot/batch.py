@@ -43,8 +43,12 @@ def figure(nrows: int = 1, ncols: int = 1, figsize: tuple[float, float] | None =
         kept = _POOL.pop(key, None)
     if kept is not None:
         fig, axes = kept
-        _reset(fig, figsize)
-        return fig, axes
+        try:
+            _reset(fig, figsize)
+        except Exception:  # noqa: BLE001, S110 - matplotlib internals of another version:
+            pass  # that figure is dropped (never registered with pyplot) and a new one made
+        else:
+            return fig, axes
     return _new(key, figsize)
 
 
