@@ -500,7 +500,7 @@ def _write_csv(fh, names: list[str], data: np.ndarray, max_changes: int = 16) ->
     if n == 0:
         return
     body = data[:, 1:]
-    bits = np.ascontiguousarray(body).view(np.int64)
+    bits = np.ascontiguousarray(body, dtype=np.float64).view(np.int64)  # (changes, bitwise)
     changed = bits[1:] != bits[:-1]
     few = np.count_nonzero(changed, axis=0) <= max_changes
     fixed, cols = body[:, few], np.flatnonzero(few).tolist()
