@@ -504,7 +504,7 @@ def _write_csv(fh, names: list[str], data: np.ndarray, max_changes: int = 16) ->
     changed = bits[1:] != bits[:-1]
     few = np.count_nonzero(changed, axis=0) <= max_changes
     fixed, cols = body[:, few], np.flatnonzero(few).tolist()
-    rest = np.column_stack([data[:, 0], body[:, ~few]]).tolist()
+    rest = np.column_stack([data[:, 0], body[:, ~few]]).astype(float).tolist()
     starts = np.flatnonzero(np.r_[True, changed[:, few].any(axis=1)]).tolist()
     for a, b in zip(starts, starts[1:] + [n], strict=True):
         cells = ["%.10g"] * body.shape[1]
