@@ -112,6 +112,14 @@ def _compile_lock():
         f.close()
 
 
+def driver_cached() -> bool:
+    """True when numba's cache holds the compiled driver (the next run loads it)."""
+    try:
+        return kernels.is_cached(kernel_module().trbdf2_step)
+    except Exception:  # noqa: BLE001 - no numba, or the driver's module cannot load
+        return False
+
+
 def _entry(args):
     """The driver's compiled entry point for the types of ``args``: compiled once per
     installation (the time added to ``kernels.STATS`` as a kernel's) or loaded from numba's

@@ -12,24 +12,35 @@ runs (:mod:`vscdyn.compile.background`) while the models they belong to run on t
 path for the whole job (:func:`vscdyn.compile.kernels.defer_uncached`): numba's compilation
 of the UPFC's kernels costs more than the job's runs.
 
-Building a scenario is deterministic and the built systems are thrown away; a worker builds
-its own from the same data (the damping scenarios' case and power flow, kept per process, are
-the ones it would compute itself: they do not go through the kernels), so nothing it
-computes depends on this warm-up.
+Then, with every kernel in the cache, one short job is rehearsed (:data:`REHEARSAL`: a run
+of the first scenario through the fault and the whole of a run's job on it: CSV excepted,
+series, energy, metrics, modes), so that what a process does the first time it simulates
+and analyses (the compiled step's driver loaded, LAPACK's routines looked up, the
+interpreter's first passes over that code) is done once here, not in each worker's first
+job.
+
+Building a scenario is deterministic and the built systems and the rehearsal's results are
+thrown away; a worker builds its own from the same data (the damping scenarios' case and
+power flow, kept per process, are the ones it would compute itself: they do not go through
+the kernels), so nothing it computes depends on this warm-up.
 """
 
 from __future__ import annotations
 
-from vscdyn.compile import background, kernels
+from vscdyn.compile import background, kernels, stepper
 
 from . import figure_jobs, tuning  # noqa: F401 - imported for the workers
-from .runs import build_any
-from .settings import default_machines
+from .runs import RunSpec, build_any, work
+from .settings import DT, default_machines
 
 #: scenarios that hold every kernel structure of the job between them (each model's options
 #: and instance count; the parameters are data): the damping scenarios' steady states are
 #: kept per process, so their builds also spare the workers those power flows
 WARM = ("ef_tef", "ef_pod", "pi_tef", "no_upfc")
+
+#: the rehearsed job's length (s): through the fault, and past the 600 samples above which
+#: the swing metrics' mode fit resamples the record
+REHEARSAL = 7.0
 
 _DONE: set[str] = set()
 
@@ -51,8 +62,9 @@ def warm(machines: str | None = None, defer: bool = False) -> background.Backgro
     _DONE.add(machines)
     before = set(kernels.DEFERRED)
     with kernels.defer_uncached() if defer else kernels.load_only():
-        for name in WARM:
-            build_any(name, machines)
+        built = [build_any(name, machines) for name in WARM]
+        if all(_compiled(b) for b in built) and stepper.driver_cached():
+            _rehearse(machines)  # (within the block: it compiles nothing either)
     new = {k: c for k, c in kernels.DEFERRED.items() if k not in before}
     if not new:
         return None
@@ -64,6 +76,21 @@ def warm(machines: str | None = None, defer: bool = False) -> background.Backgro
         for k in new:
             kernels.DEFERRED.pop(k, None)
     return bg
+
+
+def _compiled(built) -> bool:
+    """Every model of a built system on a compiled kernel (none left on the numpy path)."""
+    ev = getattr(built.system, "evaluator", None)
+    return ev is not None and not ev.fallback
+
+
+def _rehearse(machines: str) -> None:
+    """One short job of :data:`WARM`'s first scenario (:func:`.runs.work`, no CSV), its
+    results thrown away; a failure is ignored (a warm-up only: the jobs report their own)."""
+    try:
+        work(RunSpec(WARM[0], machines, DT, REHEARSAL, None))
+    except Exception:  # noqa: BLE001, S110
+        pass
 
 
 def figures() -> None:
