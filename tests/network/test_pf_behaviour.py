@@ -200,12 +200,12 @@ def test_dense_and_sparse_newton_agree(path, q_limits, monkeypatch):
     """Small networks are solved with dense Jacobians (``DENSE_MAX``): the same Newton
     iterates as the sparse path to round-off, from a flat start (several iterations) and with
     the reactive limits' outer loop."""
-    from vscdyn.network import powerflow
+    from vscdyn.network import newton
 
     case = load_case(DATA / path)
-    assert len(case.buses) <= powerflow.DENSE_MAX
+    assert len(case.buses) <= newton.DENSE_MAX
     dense = power_flow(case, q_limits=q_limits, flat_start=True)
-    monkeypatch.setattr(powerflow, "DENSE_MAX", 0)
+    monkeypatch.setattr(newton, "DENSE_MAX", 0)
     sparse = power_flow(case, q_limits=q_limits, flat_start=True)
     assert dense.iterations == sparse.iterations >= 3
     assert np.max(np.abs(dense.v - sparse.v)) < 1e-12

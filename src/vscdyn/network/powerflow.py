@@ -27,10 +27,10 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
-from scipy.sparse.linalg import MatrixRankWarning, spsolve
 
 from ..case.data import ISOLATED, PV, SLACK, Case
 from ..errors import CaseError, PowerFlowError
+from .newton import newton
 from .ybus import branch_admittances
 
 Injections = Mapping[str, complex] | Callable[[np.ndarray], Mapping[str, complex]]
@@ -288,90 +288,6 @@ def _extra(case: Case, extra: Injections | None, V: np.ndarray, pos: dict[str, i
     return out
 
 
-#: networks of at most this many buses are solved with dense Jacobians
-DENSE_MAX = 64
-
-
-def _sparse_step(Y, V: np.ndarray, vm: np.ndarray, net: _Net, pvpq: np.ndarray,
-                 pq: np.ndarray, F: np.ndarray) -> np.ndarray:
-    """The Newton correction ``[d angle (PV, PQ); d |V| (PQ)]`` from the polar Jacobian
-    ``dS/d angle = j diag(V) conj(diag(I) - Y diag(V))``, ``dS/d|V| = diag(V) conj(Y
-    diag(V/|V|)) + conj(diag(I)) diag(V/|V|)`` (plus the voltage-dependent loads); NaN where
-    the Jacobian is singular."""
-    Ibus = Y @ V
-    dV = sp.diags(V)
-    dVn = sp.diags(np.divide(V, vm, out=np.zeros_like(V), where=vm > 0))
-    dS_dVa = 1j * dV @ (sp.diags(Ibus) - Y @ dV).conj()
-    dS_dVm = dV @ (Y @ dVn).conj() + sp.diags(np.conj(Ibus)) @ dVn
-    dS_dVm = dS_dVm + sp.diags(net.s_i + 2 * net.s_y * vm)  # voltage-dependent loads
-    J = sp.vstack([
-        sp.hstack([dS_dVa[pvpq][:, pvpq].real, dS_dVm[pvpq][:, pq].real]),
-        sp.hstack([dS_dVa[pq][:, pvpq].imag, dS_dVm[pq][:, pq].imag]),
-    ], format="csc")
-    with warnings.catch_warnings():
-        warnings.simplefilter("error", MatrixRankWarning)
-        try:
-            return spsolve(J, -F)
-        except (MatrixRankWarning, RuntimeError):
-            return np.full(len(F), np.nan)
-
-
-def _dense_step(Y: np.ndarray, V: np.ndarray, vm: np.ndarray, net: _Net, pvpq: np.ndarray,
-                pq: np.ndarray, F: np.ndarray) -> np.ndarray:
-    """:func:`_sparse_step` with ``Y`` a dense array (the same Jacobian, LAPACK's LU)."""
-    Ibus = Y @ V
-    vn = np.divide(V, vm, out=np.zeros_like(V), where=vm > 0)
-    dS_dVa = -1j * V[:, None] * np.conj(Y * V[None, :])
-    dS_dVa[np.diag_indices_from(dS_dVa)] += 1j * V * np.conj(Ibus)
-    dS_dVm = V[:, None] * np.conj(Y * vn[None, :])
-    dS_dVm[np.diag_indices_from(dS_dVm)] += np.conj(Ibus) * vn + net.s_i + 2 * net.s_y * vm
-    J = np.block([[dS_dVa[np.ix_(pvpq, pvpq)].real, dS_dVm[np.ix_(pvpq, pq)].real],
-                  [dS_dVa[np.ix_(pq, pvpq)].imag, dS_dVm[np.ix_(pq, pq)].imag]])
-    try:
-        return np.linalg.solve(J, -F)
-    except np.linalg.LinAlgError:  # singular (spsolve's rank warning in the sparse path)
-        return np.full(len(F), np.nan)
-
-
-def _newton(net: _Net, V: np.ndarray, pv: np.ndarray, pq: np.ndarray, s_gen: np.ndarray,
-            extra: Callable[[np.ndarray], np.ndarray], tol: float, max_iter: int):
-    """Solve from ``V``; return (V, converged, iterations, max mismatch, its bus index)."""
-    # a small network in dense arrays: the same Newton steps without the sparse matrices'
-    # overhead, which dominates below about a hundred buses
-    dense = net.ybus.shape[0] <= DENSE_MAX
-    Y = net.ybus.toarray() if dense else net.ybus
-    pvpq = np.concatenate([pv, pq])
-    npvpq = len(pvpq)
-
-    def mismatch(V):
-        vm = np.abs(V)
-        spec = s_gen + extra(V) - (net.s_p + net.s_i * vm + net.s_y * vm**2)
-        dS = V * np.conj(Y @ V) - spec
-        return dS, np.concatenate([dS.real[pvpq], dS.imag[pq]])
-
-    dS, F = mismatch(V)
-    it = 0
-    while True:
-        err = np.max(np.abs(F)) if len(F) else 0.0
-        if err < tol or it >= max_iter or not math.isfinite(err) or err > 1e10:
-            break
-        it += 1
-        vm = np.abs(V)
-        dx = (_dense_step if dense else _sparse_step)(Y, V, vm, net, pvpq, pq, F)
-        if not np.all(np.isfinite(dx)):
-            F = np.full_like(F, np.inf)
-            break
-        va = np.angle(V)
-        va[pvpq] += dx[:npvpq]
-        vm[pq] += dx[npvpq:]
-        V = vm * np.exp(1j * va)
-        dS, F = mismatch(V)
-    err = float(np.max(np.abs(F))) if len(F) else 0.0
-    where = np.concatenate([pvpq, pq])
-    worst = int(where[np.argmax(np.abs(F))]) if len(F) else 0
-    return V, bool(err < tol), it, err, worst
-
-
 def _split(total: float, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """Share ``total`` in proportion to the ranges ``hi - lo``, or equally if unbounded."""
     rng = hi - lo
@@ -425,7 +341,7 @@ def power_flow(case: Case, *, tol: float = 1e-8, max_iter: int = 30, q_limits: b
             s_gen[k] = s_gen[k].real + 1j * (net.qmax[k] if side == "max" else net.qmin[k])
         pvs = np.flatnonzero(pv_mask & ~np.isin(np.arange(len(V)), list(limited)))
         pq = np.flatnonzero(net.active & ~slack & ~np.isin(np.arange(len(V)), pvs))
-        V, ok, it, err, worst = _newton(net, V, pvs, pq, s_gen, extra, tol, max_iter)
+        V, ok, it, err, worst = newton(net, V, pvs, pq, s_gen, extra, tol, max_iter)
         total_it += it
         if not ok:
             _fail(case, names[worst], it, err, q_limits, flat_start)
