@@ -8,15 +8,15 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import MatrixRankWarning, spsolve
 
-if TYPE_CHECKING:
-    from .powerflow import _Net
-
+#: ``_Net``: the network arrays of :func:`.powerflow.power_flow` (``ybus``, the loads'
+#: ``s_p``/``s_i``/``s_y``): not imported, the power flow imports this module
+_Net = Any
 
 #: networks of at most this many buses are solved with dense Jacobians
 DENSE_MAX = 64
