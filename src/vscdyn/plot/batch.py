@@ -33,9 +33,7 @@ def figure(nrows: int = 1, ncols: int = 1, figsize: tuple[float, float] | None =
     """A figure and its axes array (always 2-D), of :func:`vscdyn.plot.style.figure`'s sizes
     unless ``figsize`` is given; an emptied one of the same layout if one was released."""
     if figsize is None:
-        h = height if height is not None else (
-            style.FIGSIZE[1] if nrows == 1 else 1.2 + 2.2 * nrows)
-        figsize = (style.FIGSIZE[0], h)
+        figsize = style.figsize(nrows, height)
     sharex = nrows > 1 if sharex is None else bool(sharex)
     figsize = (float(figsize[0]), float(figsize[1]))
     key = (nrows, ncols, sharex)

@@ -43,12 +43,18 @@ def pyplot():
     return plt
 
 
+def figsize(nrows: int = 1, height: float | None = None) -> tuple[float, float]:
+    """The size (inches) of a figure of ``nrows`` panels: the style's width, and ``height``
+    or the style's height for one panel, 2.2 in more per further panel."""
+    h = height if height is not None else (FIGSIZE[1] if nrows == 1 else 1.2 + 2.2 * nrows)
+    return (FIGSIZE[0], h)
+
+
 def figure(nrows: int = 1, ncols: int = 1, height: float | None = None, **kw: Any):
     """A new figure and its axes array (always 2-D)."""
     plt = pyplot()
-    h = height if height is not None else (FIGSIZE[1] if nrows == 1 else 1.2 + 2.2 * nrows)
     kw.setdefault("sharex", nrows > 1)
-    return plt.subplots(nrows, ncols, figsize=(FIGSIZE[0], h), squeeze=False, **kw)
+    return plt.subplots(nrows, ncols, figsize=figsize(nrows, height), squeeze=False, **kw)
 
 
 def finish(ax, xlabel: str | None = None, ylabel: str | None = None,
